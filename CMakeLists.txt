@@ -1,0 +1,93 @@
+cmake_minimum_required(VERSION 3.22)
+project(eq-tools VERSION 0.1.0 LANGUAGES CXX)
+
+# eq-tools: one static library (lib/), one thin binary per tool (tools/), man pages (man/).
+# Options: EQ_WERROR turns warnings into errors; EQ_SANITIZE builds with ASan + UBSan.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(EQ_WERROR "Treat warnings as errors" OFF)
+option(EQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EQ_BUILD_TESTS "Build the unit tests" ON)
+
+include(GNUInstallDirs)
+
+# Only core and imgproc are linked into the tools: imgcodecs pulls in ~140 shared libraries and
+# costs 150-220 ms of start-up (shared/reference/platform-notes.md). Formats our own codecs do not
+# cover reach imgcodecs through a small plug-in that is loaded on first use.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(eq_warnings INTERFACE)
+target_compile_options(eq_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                             -Wno-sign-conversion)
+if(EQ_WERROR)
+  target_compile_options(eq_warnings INTERFACE -Werror)
+endif()
+if(EQ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+set(EQ_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/eq-tools")
+
+file(GLOB_RECURSE EQ_LIB_SOURCES CONFIGURE_DEPENDS lib/eq/*.cpp)
+list(FILTER EQ_LIB_SOURCES EXCLUDE REGEX "/plugin/")
+add_library(eqlib STATIC ${EQ_LIB_SOURCES})
+target_include_directories(eqlib PUBLIC lib)
+target_compile_definitions(eqlib PRIVATE
+  EQ_VERSION="${PROJECT_VERSION}"
+  EQ_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/plugins"
+  EQ_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/${EQ_PLUGIN_DIR}")
+target_link_libraries(eqlib
+  PUBLIC opencv_core opencv_imgproc Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
+  PRIVATE eq_warnings PNG::PNG JPEG::JPEG Threads::Threads ${CMAKE_DL_LIBS})
+
+# Plug-ins: shared objects loaded with dlopen only when a tool needs them.
+file(GLOB EQ_PLUGIN_SOURCES CONFIGURE_DEPENDS lib/eq/plugin/*.cpp)
+foreach(src ${EQ_PLUGIN_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_library(${name} MODULE ${src})
+  set_target_properties(${name} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/plugins")
+  target_include_directories(${name} PRIVATE lib)
+  target_link_libraries(${name} PRIVATE eq_warnings ${OpenCV_LIBS})
+  install(TARGETS ${name} LIBRARY DESTINATION ${EQ_PLUGIN_DIR})
+  list(APPEND EQ_PLUGINS ${name})
+endforeach()
+
+set(EQ_TOOLS eq-orbit eq-score eq-canon eq-uncanon eq-check)
+foreach(tool ${EQ_TOOLS})
+  if(EXISTS "${CMAKE_SOURCE_DIR}/tools/${tool}.cpp")
+    add_executable(${tool} tools/${tool}.cpp)
+    target_link_libraries(${tool} PRIVATE eqlib eq_warnings)
+    if(EQ_PLUGINS)
+      add_dependencies(${tool} ${EQ_PLUGINS})
+    endif()
+    install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()
+
+file(GLOB EQ_MAN1 man/*.1)
+file(GLOB EQ_MAN7 man/*.7)
+install(FILES ${EQ_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${EQ_MAN7} DESTINATION ${CMAKE_INSTALL_MANDIR}/man7)
+
+if(EQ_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+find_package(benchmark QUIET)
+if(benchmark_FOUND AND EXISTS "${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()

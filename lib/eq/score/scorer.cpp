@@ -1,0 +1,42 @@
+#include "eq/score/scorer.hpp"
+
+#include <cmath>
+
+#include "eq/cli.hpp"
+#include "eq/error.hpp"
+#include "eq/score/moments.hpp"
+
+namespace eq {
+
+std::vector<std::pair<std::string, std::string>> scorer_catalogue() {
+  return {
+      {"moments", "direction of the first intensity moment (built in, exact, the default)"},
+  };
+}
+
+std::unique_ptr<Scorer> make_scorer(const std::string& spec) {
+  if (spec == "moments") return std::make_unique<MomentsScorer>();
+  std::vector<std::string> names;
+  std::string list;
+  for (const auto& [name, description] : scorer_catalogue()) {
+    names.push_back(name);
+    list += (list.empty() ? "" : ", ") + name;
+  }
+  throw UsageError("unknown scorer " + quote(spec) + did_you_mean(spec, names) + "; known: " +
+                   list);
+}
+
+void check_scores(const std::vector<double>& scores, int orbit_size, const std::string& source) {
+  if (static_cast<int>(scores.size()) != orbit_size) {
+    throw Error(source + " gave " + std::to_string(scores.size()) + " scores for an orbit of " +
+                std::to_string(orbit_size) + " elements");
+  }
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    if (!std::isfinite(scores[i])) {
+      throw Error(source + " gave a score that is not a finite number for element " +
+                  std::to_string(i));
+    }
+  }
+}
+
+}  // namespace eq

@@ -1,0 +1,41 @@
+# Unit tests: one GoogleTest binary from tests/unit/*_test.cpp.
+# CLI tests: one CTest test per tests/cli/*.sh script, tool paths passed in the environment.
+# Documentation tests: every EXAMPLES pipeline of man/*.[17] and every examples/*.sh.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB EQ_UNIT_SOURCES CONFIGURE_DEPENDS unit/*_test.cpp)
+add_executable(eq_unit_tests ${EQ_UNIT_SOURCES} unit/test_support.cpp)
+# imgcodecs is linked into the tests only, as an independent oracle for our own codecs.
+target_link_libraries(eq_unit_tests PRIVATE eqlib eq_warnings GTest::gtest_main opencv_imgcodecs)
+target_include_directories(eq_unit_tests PRIVATE unit)
+target_compile_definitions(eq_unit_tests PRIVATE EQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(eq_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+
+set(EQ_TOOL_ENV
+  "EQ_BIN=${CMAKE_BINARY_DIR}"
+  "EQ_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
+  "PATH=${CMAKE_BINARY_DIR}:/usr/local/bin:/usr/bin:/bin")
+
+file(GLOB EQ_CLI_TESTS CONFIGURE_DEPENDS cli/*.sh)
+foreach(script ${EQ_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name} COMMAND bash ${script})
+  set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS cli TIMEOUT 300)
+endforeach()
+
+file(GLOB EQ_MAN_PAGES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/man/*.[17])
+foreach(page ${EQ_MAN_PAGES})
+  get_filename_component(name ${page} NAME)
+  add_test(NAME man.lint.${name} COMMAND sh ${CMAKE_SOURCE_DIR}/tests/man/lint.sh ${page})
+  add_test(NAME man.examples.${name} COMMAND bash ${CMAKE_SOURCE_DIR}/tests/man/run_examples.sh ${page})
+  set_tests_properties(man.lint.${name} man.examples.${name}
+    PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS man TIMEOUT 300)
+endforeach()
+
+file(GLOB EQ_EXAMPLE_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.sh)
+foreach(script ${EQ_EXAMPLE_SCRIPTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME example.${name} COMMAND bash ${script})
+  set_tests_properties(example.${name} PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS example TIMEOUT 600)
+endforeach()
