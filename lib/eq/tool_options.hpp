@@ -1,0 +1,60 @@
+#pragma once
+// Options that several eq-* tools share, declared once so that they are spelt, defaulted and
+// documented the same everywhere (man eq(7), "Common options").
+//
+//   -g, --group GROUP        C<N> or D<N> (default C4)
+//       --canvas POLICY      square (default), keep or diagonal
+//       --fill VALUE         value of pixels the input does not cover (default 0)
+//       --interp MODE        bilinear (default) or nearest, for inexact elements
+//       --disk-mask          fill everything outside the disk inscribed in the canvas
+//   -m, --scorer SCORER      the scorer (default moments); --list-scorers lists them
+//       --tie-tolerance T    scores within T of the best are tied (default 1e-9)
+//   -o, --format FORMAT      output image format (default: that of the input)
+//       --max-pixels N       refuse frames of more pixels (default 268435456)
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "eq/io/frame.hpp"
+#include "eq/orbit.hpp"
+#include "eq/score/scorer.hpp"
+
+namespace eq {
+
+struct OrbitOptions {
+  std::string group = "C4";
+  std::string canvas = "square";
+  double fill = 0.0;
+  std::string interpolation = "bilinear";
+  bool disk_mask = false;
+
+  void add_to(CLI::App& app);
+  // Validates and converts; throws eq::UsageError naming the bad value.
+  OrbitSpec spec() const;
+};
+
+struct ScorerOptions {
+  std::string scorer = "moments";
+  double tie_tolerance = 1e-9;
+  bool list = false;
+
+  void add_to(CLI::App& app);
+  std::unique_ptr<Scorer> make() const;
+  // Prints the catalogue of scorers on stdout (for --list-scorers).
+  static void print_list();
+};
+
+struct OutputOptions {
+  std::string format;  // empty: the input's
+  long long max_pixels = static_cast<long long>(io::Limits{}.max_pixels);
+
+  void add_to(CLI::App& app);
+  // Validates the options (call before any I/O) and gives the reader's limits.
+  io::Limits limits() const;
+  // The format to write `image` in, given the format it came in.
+  io::Format format_for(io::Format input, const cv::Mat& image) const;
+};
+
+}  // namespace eq
