@@ -25,7 +25,8 @@ const char* const kKnownKeys[] = {
 json size_json(cv::Size s) { return json::array({s.width, s.height}); }
 
 json matrix_json(const Affine2& a) {
-  const auto r = a.rows();
+  Eigen::Matrix<double, 2, 3> r = a.rows();
+  r = r.unaryExpr([](double v) { return v == 0.0 ? 0.0 : v; });  // no "-0.0" in records
   return json::array({json::array({r(0, 0), r(0, 1), r(0, 2)}),
                       json::array({r(1, 0), r(1, 1), r(1, 2)})});
 }

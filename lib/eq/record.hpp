@@ -7,8 +7,8 @@
 // its inverse (I = g_est . I_c): canonical-frame actions map back with g_est, demonstration
 // actions map into the canonical frame with g_est^-1.
 //
-// JSON form (keys in this order; unknown keys read from a record are kept in `extra` and
-// written back unchanged):
+// JSON form (written with keys in alphabetical order; unknown keys read from a record are kept
+// in `extra` and written back unchanged):
 //   {"group":"C4","element":1,"g_est":3,"angle":1.5707963267948966,"angle_deg":90.0,
 //    "mirror":false,"input_size":[W,H],"canonical_size":[S,S],"canvas":"square","fill":0,
 //    "interpolation":"bilinear","disk_mask":false,"exact":true,

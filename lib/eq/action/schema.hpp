@@ -3,39 +3,46 @@
 // (conventions section 5).
 //
 // An action is any JSON document a policy prints. A schema lists fields by JSON Pointer
-// (RFC 6901) with "*" matching every element of an array (or member of an object), so that a
-// list of points or a chunk of steps is one line of schema. Fields the schema does not name pass
-// through untouched. Schema JSON:
+// (RFC 6901, pointer.hpp) with "*" matching every element of an array (or member of an object),
+// so that a list of points or a chunk of steps is one line of schema. Fields the schema does not
+// name pass through untouched, in their order (the action layer uses nlohmann::ordered_json,
+// json.hpp). Schema JSON:
 //   {"fields": [
 //      {"path": "/pick", "type": "pixel_point"},                      // [x, y] pixels
 //      {"path": "/place", "type": "pixel_point", "order": "yx"},     // [row, col] pixels
 //      {"path": "/push", "type": "pixel_vector"},
 //      {"path": "/angle", "type": "planar_angle", "units": "deg", "sense": "ccw"},
 //      {"path": "/steps/*/xy", "type": "pixel_point"},
-//      {"path": "/flat", "type": "pixel_point", "slice": [0, 2]},    // components 0..1 of an array
-//      {"path": "/gripper", "type": "invariant"}]}
-// Types: pixel_point, pixel_vector, planar_angle, invariant (world-frame and 3-D types extend
-// this list; they carry their own attributes, e.g. a calibration).
-// A planar angle is radians by default, positive = CCW as displayed ("sense": "cw" flips it);
-// "period" (default 2 pi, or 360 in degrees) is the angle's symmetry, used by distances; an
-// optional "wrap": [lo, hi] wraps mapped values into [lo, hi).
+//      {"path": "/flat", "type": "pixel_point", "slice": [0, 2]},    // components 0 and 1
+//      {"path": "/flat", "type": "planar_angle", "slice": [2, 3]},   // component 2
+//      {"path": "/gripper", "type": "invariant"}],
+//    "name": "...", "description": "..."}                             // optional
+// The types and their attributes are the registry's (field_type.hpp): pixel_point,
+// pixel_vector (pixel.hpp), planar_angle (planar_angle.hpp), invariant (invariant.hpp).
+// "slice": [begin, end] selects components begin..end-1 of a numeric array; it must span as
+// many components as the type reads. Two fields may not name the same value (or one value
+// inside another) in an action: that would map it twice.
 //
-// Mapping: a pixel point p becomes map(p), a vector v becomes linear(map) v, an angle follows
-// the direction it points in (mirrors reverse it). `map` is a TransformRecord's from_canonical
-// (canonical -> original, eq-uncanon) or to_canonical (original -> canonical, --inverse), or an
-// orbit element's to_element (eq-check).
+// Mapping: `map` is a TransformRecord's from_canonical (canonical -> original, eq-uncanon) or
+// to_canonical (original -> canonical, --inverse), or an orbit element's to_element (eq-check).
 
-#include <nlohmann/json.hpp>
+#include <cstddef>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "eq/transform.hpp"
+#include "eq/action/field_type.hpp"
+#include "eq/action/frame_map.hpp"
+#include "eq/action/json.hpp"
+#include "eq/action/pointer.hpp"
 
 namespace eq::action {
 
 // How far apart two values of one field are, in the field's own unit.
 struct FieldDistance {
-  std::string path;  // the concrete pointer, wildcards expanded ("/steps/3/xy")
+  std::string path;  // the concrete pointer, wildcards expanded ("/steps/3/xy"), plus
+                     // "[begin:end]" when the field has a slice ("/flat[0:2]")
   std::string type;  // "pixel_point", ...
   std::string unit;  // "px", "rad", "deg", "" (invariant: 0 when equal, else 1 or |a - b|)
   double distance = 0.0;
@@ -43,30 +50,47 @@ struct FieldDistance {
 
 class Schema {
  public:
-  // Parses a schema document; throws eq::Error naming the bad field and value.
-  static Schema from_json(const nlohmann::json& schema);
+  struct Slice {
+    std::size_t begin = 0;
+    std::size_t end = 0;
+  };
+  struct Field {
+    Pointer pointer;
+    std::optional<Slice> slice;
+    std::string type;  // the registry name
+    std::shared_ptr<const FieldType> behaviour;
+
+    // How messages and distances name the value at `concrete`: "/flat[0:2]".
+    std::string label(const Pointer& concrete) const;
+  };
+
+  // Parses a schema document; throws eq::Error naming `source`, the field and the bad value.
+  static Schema from_json(const Json& schema, const std::string& source = "the schema");
   // Parses a schema argument: inline JSON (starting with '{') or a file path.
   static Schema from_argument(const std::string& argument);
-  // Parses --field shorthands "POINTER=TYPE[,key=value...]", e.g. "/angle=planar_angle,units=deg".
-  static Schema from_shorthands(const std::vector<std::string>& fields);
+  // Parses field shorthands "POINTER=TYPE[,key=value...]" (shorthand.hpp).
+  static Schema from_shorthands(const std::vector<std::string>& shorthands);
 
   // Adds the fields of `other` after this schema's.
   void append(const Schema& other);
-  bool empty() const;
+  bool empty() const { return m_fields.empty(); }
+  const std::vector<Field>& fields() const { return m_fields; }
 
-  // The action with every named field mapped through `map`. Throws eq::Error naming the pointer
-  // when a named field is missing or has the wrong shape.
-  nlohmann::json apply(const nlohmann::json& action, const Affine2& map) const;
+  // The action with every named field mapped through `map`; everything else is copied as it
+  // is. Throws eq::Error naming the pointer when a named field is missing or has the wrong
+  // shape, or when two fields name the same value.
+  Json apply(const Json& action, const FrameMap& map) const;
 
-  // Per-field distances between two actions of this schema (for eq-check).
-  std::vector<FieldDistance> compare(const nlohmann::json& a, const nlohmann::json& b) const;
+  // Per-field distances between two actions of this schema (for eq-check), one entry per
+  // concrete value in a's order. Throws eq::Error like apply(), naming "the first action" or
+  // "the second action".
+  std::vector<FieldDistance> compare(const Json& a, const Json& b) const;
 
-  nlohmann::json to_json() const;
-
-  struct Field;  // defined in schema.cpp
+  // The schema as from_json() reads it, every attribute written out.
+  Json to_json() const;
 
  private:
-  std::vector<nlohmann::json> m_fields;  // validated field descriptions
+  std::vector<Field> m_fields;
 };
 
 }  // namespace eq::action

@@ -1,0 +1,4 @@
+# Kernel benchmarks (Google Benchmark): make bench, or build/bench/eq_bench directly.
+file(GLOB EQ_BENCH_SOURCES CONFIGURE_DEPENDS *_bench.cpp)
+add_executable(eq_bench ${EQ_BENCH_SOURCES})
+target_link_libraries(eq_bench PRIVATE eqlib eq_warnings benchmark::benchmark_main)

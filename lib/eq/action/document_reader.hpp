@@ -1,0 +1,54 @@
+#pragma once
+// Reads actions (or transform records): one JSON document, or JSON Lines.
+//
+// If the whole input is one JSON document (pretty-printed over many lines or not), it is one
+// document; otherwise it is JSON Lines, one document per line, blank lines skipped. The reader
+// decides from the first non-blank line: if that line is a whole JSON document, the input is
+// read as JSON Lines, one line at a time, so a stream is handled as it arrives; otherwise the
+// rest of the input is read and parsed as one document. (These two readings agree: a whole
+// document followed by anything but white space is not one JSON document.)
+
+#include <istream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "eq/action/json.hpp"
+
+namespace eq::action {
+
+class DocumentReader {
+ public:
+  // Opens `path` ("-" = stdin). Messages name the input as "'path'" or "standard input", with
+  // `what` in front when it is not empty ("the transform 'path'", "the transform on standard
+  // input"). Throws eq::Error when the file cannot be opened.
+  DocumentReader(const std::string& path, const std::string& what);
+  ~DocumentReader();
+  DocumentReader(const DocumentReader&) = delete;
+  DocumentReader& operator=(const DocumentReader&) = delete;
+
+  // The next document, or nothing at the end. Throws eq::Error naming the input (and the line
+  // for JSON Lines) for text that is not JSON or a line longer than kMaxBytes.
+  std::optional<Json> next();
+  // Where the document last returned came from, for messages: "'a.jsonl' line 3" (JSON Lines)
+  // or "'a.json'" (one document).
+  std::string where() const;
+  // The input's name in messages (see the constructor).
+  const std::string& name() const { return m_name; }
+
+  static constexpr std::size_t kMaxBytes = 64u << 20;
+
+ private:
+  enum class Mode { undecided, lines, document, done };
+
+  std::optional<std::string> next_line();
+
+  std::istream* m_in;
+  std::unique_ptr<std::istream> m_file;
+  std::string m_name;
+  Mode m_mode = Mode::undecided;
+  long m_line = 0;
+  long m_document_line = 0;
+};
+
+}  // namespace eq::action

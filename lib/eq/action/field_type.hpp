@@ -1,0 +1,67 @@
+#pragma once
+// Field types: how one kind of action value transforms (conventions section 5), and the
+// registry of all of them.
+//
+// The registry is a table of FieldTypeInfo entries {name, summary, attributes, parse}. `parse`
+// reads a field's type-specific attributes (units, order, a calibration, ...) and returns a
+// FieldType, whose apply() maps one value and whose distance() measures how far apart two values
+// are. The schema does everything else: pointers, wildcards, slices, pass-through of unnamed
+// fields. A new type (world_point, yaw, quaternion, ...) is one new entry with its own
+// attributes; neither the schema nor the tools change.
+//
+// A value is what a field's pointer names, after the field's "slice" (if any) picked
+// components of an array: a slice of one component is that number, a wider slice the array of
+// its components. A type that reads k numbers (components() == k) gets [c0, ..., c(k-1)] for
+// k > 1 and a bare number for k == 1; a type with components() == 0 takes any JSON value.
+// Mapped numbers are written as JSON floats (an integer pixel becomes a float).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "eq/action/attributes.hpp"
+#include "eq/action/frame_map.hpp"
+#include "eq/action/json.hpp"
+
+namespace eq::action {
+
+class FieldType {
+ public:
+  virtual ~FieldType() = default;
+
+  // How many numbers one value holds (a slice must span exactly this many); 0 = any value.
+  virtual int components() const = 0;
+  // The unit of distance(): "px", "rad", "deg", or "" (a dimensionless count or difference).
+  virtual std::string unit() const = 0;
+  // The value mapped through `map`. `where` names the value for messages ("/pick",
+  // "/flat[0:2]"). Throws eq::Error "WHERE must be [x, y] numbers, not ..." for a value of the
+  // wrong shape.
+  virtual Json apply(const Json& value, const FrameMap& map, const std::string& where) const = 0;
+  // How far apart two values of this field are, in unit(); throws like apply().
+  virtual double distance(const Json& a, const Json& b, const std::string& where) const = 0;
+  // Writes the type's own attributes, defaults filled in, into a field description.
+  virtual void describe(Json& field) const = 0;
+};
+
+struct FieldTypeInfo {
+  std::string name;                     // "pixel_point"
+  std::string summary;                  // one line, for --help and the manual
+  std::vector<std::string> attributes;  // the type's own attribute names
+  // Reads the type's attributes; throws eq::Error naming attributes.where().
+  std::shared_ptr<const FieldType> (*parse)(Attributes& attributes);
+};
+
+// Every field type, in the order help texts list them.
+const std::vector<FieldTypeInfo>& field_types();
+std::vector<std::string> field_type_names();
+// The entry named `name`; throws eq::Error "WHERE: unknown field type ... (did you mean ...?)".
+const FieldTypeInfo& find_field_type(const std::string& name, const std::string& where);
+
+// Reads a value of `count` finite numbers (a bare number when count == 1) and returns them;
+// throws eq::Error "WHERE must be SHAPE, not VALUE". For the types' apply() and distance().
+std::vector<double> read_numbers(const Json& value, std::size_t count, const std::string& where,
+                                 const std::string& shape);
+// A number as a JSON float, -0.0 written as 0.0.
+Json float_json(double value);
+
+}  // namespace eq::action

@@ -1,0 +1,73 @@
+#pragma once
+// The canonicalizer audit (eq-check canon): conventions section 4, properties 1 and 2.
+//
+// For every input image I and every element g of the group, the audit draws g . I with the
+// library's Orbit and canonicalizes I and g . I with the scorer (pipeline.hpp), then checks
+//   invariance   canon(g . I) == canon(I): byte for byte when the orbit is exact; otherwise the
+//                mean absolute difference over all samples must be <= the image tolerance
+//                (default 1.0 grey level), and the largest difference is reported;
+//   consistency  g_est(g . I) == g * g_est(I), skipped (and counted as ambiguous) when the record
+//                of I or of g . I is ambiguous.
+// The smallest margin seen over I and its turned copies is reported too.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "eq/canon.hpp"
+#include "eq/check/verdict.hpp"
+#include "eq/io/frame.hpp"
+#include "eq/orbit.hpp"
+#include "eq/score/scorer.hpp"
+
+namespace eq::check {
+
+struct CanonAuditOptions {
+  OrbitSpec spec;
+  double tie_tolerance = kDefaultTieTolerance;
+  double image_tolerance = kDefaultImageTolerance;
+  io::Limits limits;
+};
+
+struct CanonFailure {
+  int element = 0;
+  std::string property;     // "invariance" or "consistency"
+  double difference = 0.0;  // invariance: mean absolute difference (inf for different sizes)
+  int expected_g_est = 0;   // consistency: g * g_est(I)
+  int found_g_est = 0;      //              g_est(g . I)
+};
+
+struct CanonImageResult {
+  std::string image;
+  cv::Size size;
+  bool exact = true;
+  int elements = 0;
+  int invariance_failures = 0;
+  int consistency_failures = 0;
+  int ambiguous = 0;
+  std::optional<double> min_margin;
+  double max_difference = 0.0;
+  int element = 0;  // i* of I
+  std::vector<CanonFailure> failures;
+};
+
+struct CanonAudit {
+  CanonAuditOptions options;
+  std::string scorer_name;
+  std::vector<CanonImageResult> images;
+
+  long violations() const;  // invariance plus consistency failures
+};
+
+// Audits one image.
+CanonImageResult audit_canonicalizer(const cv::Mat& image, const std::string& label,
+                                     const CanonAuditOptions& options, Scorer& scorer);
+
+// Audits every frame of every path (inputs.hpp). Throws eq::Error for unreadable input.
+CanonAudit run_canon_audit(const std::vector<std::string>& paths, const CanonAuditOptions& options,
+                           Scorer& scorer);
+
+// The mean absolute difference of two images' samples; +inf when their size or type differ.
+double mean_absolute_difference(const cv::Mat& a, const cv::Mat& b);
+
+}  // namespace eq::check

@@ -1,0 +1,159 @@
+#include "eq/check/policy.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#include "eq/error.hpp"
+#include "eq/io/frame_writer.hpp"
+
+namespace eq::check {
+namespace {
+
+std::string extension(io::Format format) {
+  switch (format) {
+    case io::Format::pnm:
+      return ".pnm";
+    case io::Format::pam:
+      return ".pam";
+    default:
+      return ".png";
+  }
+}
+
+std::string cache_key(const cv::Mat& image) {
+  std::string key = std::to_string(image.type()) + ":" + std::to_string(image.cols) + "x" +
+                    std::to_string(image.rows) + ":";
+  const std::size_t row_bytes = image.cols * image.elemSize();
+  for (int y = 0; y < image.rows; ++y) {
+    key.append(reinterpret_cast<const char*>(image.ptr(y)), row_bytes);
+  }
+  return key;
+}
+
+// A short printable excerpt of untrusted output, for a message.
+std::string excerpt(std::string text) {
+  text.erase(text.find_last_not_of(" \t\r\n") + 1);
+  std::string out;
+  for (char c : text.substr(0, 60))
+    out += (c >= 32 && c < 127) ? c : '?';
+  return "\"" + out + (text.size() > 60 ? "...\"" : "\"");
+}
+
+std::string with_stderr(const ProcessResult& result) {
+  const std::string line = result.first_error_line();
+  return line.empty() ? " (nothing on stderr)" : "; its stderr says: " + line;
+}
+
+}  // namespace
+
+CommandPolicy::CommandPolicy(PolicyCommand command) : m_command(std::move(command)) {
+  if (m_command.argv.empty())
+    throw UsageError("no policy command given after '--'");
+  if (m_command.format != io::Format::png && m_command.format != io::Format::pnm &&
+      m_command.format != io::Format::pam) {
+    throw UsageError("the policy format must be png, pnm or pam, not " +
+                     quote(io::to_string(m_command.format)));
+  }
+  if (!(m_command.timeout_seconds > 0 && m_command.timeout_seconds <= kMaxTimeoutSeconds)) {
+    std::ostringstream value;
+    value << m_command.timeout_seconds;
+    throw UsageError("--timeout must be a number of seconds in (0, " +
+                     std::to_string(static_cast<long>(kMaxTimeoutSeconds)) + "], not " +
+                     quote(value.str()));
+  }
+  m_uses_file = std::find(m_command.argv.begin() + 1, m_command.argv.end(), kImagePlaceholder) !=
+                m_command.argv.end();
+}
+
+CommandPolicy::~CommandPolicy() {
+  if (!m_temporary_dir.empty()) {
+    std::error_code ignored;
+    std::filesystem::remove_all(m_temporary_dir, ignored);
+  }
+}
+
+const std::string& CommandPolicy::temporary_path() {
+  if (m_temporary_dir.empty()) {
+    const char* base = std::getenv("TMPDIR");
+    std::string pattern = std::string(base && *base ? base : "/tmp") + "/eq-check.XXXXXX";
+    if (!mkdtemp(pattern.data())) {
+      throw Error("cannot make a temporary folder " + quote(pattern) + ": " + std::strerror(errno));
+    }
+    m_temporary_dir = pattern;
+    m_temporary_file = m_temporary_dir + "/image" + extension(m_command.format);
+  }
+  return m_temporary_file;
+}
+
+nlohmann::ordered_json CommandPolicy::act(const cv::Mat& image, const std::string& context) {
+  if (!m_command.cache)
+    return run(image, context);
+  std::string key = cache_key(image);
+  if (auto hit = m_cache.find(key); hit != m_cache.end()) {
+    ++m_cache_hits;
+    return hit->second;
+  }
+  nlohmann::ordered_json action = run(image, context);
+  m_cache.emplace(std::move(key), action);
+  return action;
+}
+
+void CommandPolicy::forget() {
+  m_cache.clear();
+}
+
+nlohmann::ordered_json CommandPolicy::run(const cv::Mat& image, const std::string& context) {
+  io::WriteOptions write;
+  write.format = m_command.format;
+  std::string encoded;
+  try {
+    encoded = io::encode(image, write);
+  } catch (const Error& e) {
+    throw Error("cannot give the policy " + context + " as " + io::to_string(m_command.format) +
+                ": " + e.what());
+  }
+
+  ProcessOptions options;
+  options.timeout_seconds = m_command.timeout_seconds;
+  options.max_output = kMaxActionBytes;
+  options.environment.push_back(m_command.instruction ? "EQ_INSTRUCTION=" + *m_command.instruction
+                                                      : "EQ_INSTRUCTION");
+  std::vector<std::string> argv = m_command.argv;
+  if (m_uses_file) {
+    const std::string& path = temporary_path();
+    std::FILE* file = std::fopen(path.c_str(), "wb");
+    bool ok = file && std::fwrite(encoded.data(), 1, encoded.size(), file) == encoded.size();
+    ok = file && std::fclose(file) == 0 && ok;
+    if (!ok)
+      throw Error("cannot write " + quote(path) + ": " + std::strerror(errno));
+    std::replace(argv.begin() + 1, argv.end(), std::string(kImagePlaceholder), path);
+  } else {
+    options.input = std::move(encoded);
+  }
+
+  ++m_runs;
+  const ProcessResult result = run_process(argv, options);
+  const std::string who = "the policy " + quote(m_command.argv[0]);
+  if (!result.succeeded()) {
+    throw Error(who + " " + result.describe(options) + " on " + context + with_stderr(result));
+  }
+  const auto begin = result.output.find_first_not_of(" \t\r\n");
+  if (begin == std::string::npos) {
+    throw Error(who + " printed no action on " + context + with_stderr(result));
+  }
+  nlohmann::ordered_json action = nlohmann::ordered_json::parse(result.output, nullptr, false);
+  if (action.is_discarded()) {
+    throw Error(who + " printed " + excerpt(result.output.substr(begin)) + " on " + context +
+                ", which is not one JSON document" + with_stderr(result));
+  }
+  return action;
+}
+
+}  // namespace eq::check

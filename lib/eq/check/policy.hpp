@@ -1,0 +1,94 @@
+#pragma once
+// A policy under test: something that maps one image to one JSON action. Policy is the
+// interface the audits use (tests give it fakes); CommandPolicy runs an external command.
+//
+// The policy protocol (eq-check policy; man eq-check(1)):
+//   - The command is an argument vector, run directly with fork + execvp: never through a
+//     shell, never a command line assembled from data. Quoting is the caller's shell's business.
+//   - It receives one image per run. By default the image is its stdin, encoded in the policy
+//     format (png unless --policy-format says pnm or pam). If an argument is exactly "{}", it is
+//     replaced by the path of a temporary file holding the image (with a matching extension),
+//     and stdin is /dev/null. The file is removed after the run.
+//   - The instruction, when one is given, is in the environment variable EQ_INSTRUCTION;
+//     otherwise EQ_INSTRUCTION is removed from the policy's environment.
+//   - The policy prints exactly one JSON document (its action) on stdout and exits with status 0.
+//     Its stdout is read up to 1 MiB; it runs at most the timeout (default 10 s); its process
+//     group is killed with SIGKILL when it runs longer or prints more.
+//   - A crash (a signal), a non-zero exit, a timeout, too much output, or output that is not one
+//     JSON document is trouble: CommandPolicy::act() throws eq::Error naming the case (the image
+//     and the element) and quoting the first line of the policy's stderr. Its stderr is otherwise
+//     discarded.
+//   - The policy is assumed deterministic: within the orbit of one input image, an image it was
+//     already given (the same size, type and bytes) is answered from memory, unless caching is
+//     turned off (--no-cache). For an exact group every canonical image of an orbit is the same,
+//     so the wrapped policy then runs once per input image.
+// Pixel coordinates in the action are those of the image the policy was given.
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "eq/check/subprocess.hpp"
+#include "eq/io/frame.hpp"
+
+namespace eq::check {
+
+struct PolicyCommand {
+  std::vector<std::string> argv;  // COMMAND [ARG...]
+  io::Format format = io::Format::png;
+  double timeout_seconds = 10.0;
+  std::optional<std::string> instruction;
+  bool cache = true;
+};
+
+// The argument that stands for the image file.
+inline constexpr const char* kImagePlaceholder = "{}";
+inline constexpr std::size_t kMaxActionBytes = 1u << 20;
+inline constexpr double kMaxTimeoutSeconds = 86400.0;
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  // The policy's action for `image` (RGB order in memory), in the image's pixel frame.
+  // `context` names the case for messages ("'scene.png' turned by element 3 (270 deg)").
+  // Throws eq::Error naming the context when there is no action.
+  virtual nlohmann::ordered_json act(const cv::Mat& image, const std::string& context) = 0;
+  // Drops remembered answers (called between input images, to bound memory by one orbit).
+  virtual void forget() {}
+  virtual int runs() const = 0;                 // times the policy was run
+  virtual int cache_hits() const { return 0; }  // answers given from memory
+};
+
+class CommandPolicy : public Policy {
+ public:
+  // Throws eq::UsageError for an empty command, a format the protocol does not carry, or a
+  // timeout outside (0, kMaxTimeoutSeconds].
+  explicit CommandPolicy(PolicyCommand command);
+  ~CommandPolicy() override;
+  CommandPolicy(const CommandPolicy&) = delete;
+  CommandPolicy& operator=(const CommandPolicy&) = delete;
+
+  // See the protocol above.
+  nlohmann::ordered_json act(const cv::Mat& image, const std::string& context) override;
+  void forget() override;
+  int runs() const override { return m_runs; }
+  int cache_hits() const override { return m_cache_hits; }
+  const PolicyCommand& command() const { return m_command; }
+
+ private:
+  nlohmann::ordered_json run(const cv::Mat& image, const std::string& context);
+  const std::string& temporary_path();
+
+  PolicyCommand m_command;
+  bool m_uses_file = false;
+  std::string m_temporary_dir;
+  std::string m_temporary_file;
+  int m_runs = 0;
+  int m_cache_hits = 0;
+  // Answers by image content: the key is type, size and bytes.
+  std::map<std::string, nlohmann::ordered_json> m_cache;
+};
+
+}  // namespace eq::check

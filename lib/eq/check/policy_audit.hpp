@@ -1,0 +1,79 @@
+#pragma once
+// The policy audit (eq-check policy): conventions section 4, property 3.
+//
+// A(J) is an action for image J, in J's pixel frame. For every input image I and every element
+// g of the group, with g . I drawn by the library's Orbit and rho(g) the map of actions from I's
+// frame to g . I's frame (schema.apply with the element's to_element), the audit checks
+//   wrapped (default)  W(g . I) == rho(g) W(I), where W(J) = uncanon(P(canon(J)), record(J)):
+//                      J is canonicalized in process (pipeline.hpp), the policy P is run on the
+//                      canonical image and its action is mapped back with the record's
+//                      from_canonical. This is what eq-canon | policy | eq-uncanon computes.
+//   raw                P(g . I) == rho(g) P(I): the policy itself, without canonicalization.
+// P(I) is run on I as given; P(g . I) on the canvas-sized turned copy. Distances per field come
+// from schema.compare(found, expected) and are judged as verdict.hpp says.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "eq/action/schema.hpp"
+#include "eq/canon.hpp"
+#include "eq/check/policy.hpp"
+#include "eq/check/statistics.hpp"
+#include "eq/check/verdict.hpp"
+#include "eq/orbit.hpp"
+#include "eq/score/scorer.hpp"
+
+namespace eq::check {
+
+struct PolicyAuditOptions {
+  OrbitSpec spec;
+  double tie_tolerance = kDefaultTieTolerance;
+  bool raw = false;
+  Tolerances tolerances;
+  io::Limits limits;
+};
+
+struct PolicyAudit {
+  PolicyAuditOptions options;
+  std::string scorer_name;
+  int images = 0;
+  int cases = 0;           // images x group order
+  int inexact_images = 0;  // images whose orbit interpolates
+  int policy_runs = 0;
+  int cache_hits = 0;
+  std::vector<FieldStatistics> fields;  // in order of first appearance
+
+  long violations() const;  // distances beyond tolerance, over all fields
+};
+
+class PolicyAuditor {
+ public:
+  // `schema`, `policy` and `scorer` must outlive the auditor.
+  PolicyAuditor(PolicyAuditOptions options, const action::Schema& schema, Policy& policy,
+                Scorer& scorer);
+
+  // Checks every element of one image's orbit; throws eq::Error (a policy failure, an action
+  // without a schema field) naming the image and the element.
+  void add_image(const cv::Mat& image, const std::string& label);
+  // The audit so far.
+  PolicyAudit result() const;
+
+ private:
+  nlohmann::ordered_json action_for(const cv::Mat& image, const OrbitSpec& spec,
+                                    const std::string& context);
+  FieldStatistics& field(const action::FieldDistance& distance);
+
+  PolicyAudit m_audit;
+  const action::Schema& m_schema;
+  Policy& m_policy;
+  Scorer& m_scorer;
+  std::map<std::string, std::size_t> m_field_index;
+};
+
+// Audits every frame of every path (inputs.hpp).
+PolicyAudit run_policy_audit(const std::vector<std::string>& paths,
+                             const PolicyAuditOptions& options, const action::Schema& schema,
+                             Policy& policy, Scorer& scorer);
+
+}  // namespace eq::check

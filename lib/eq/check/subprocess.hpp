@@ -1,0 +1,55 @@
+#pragma once
+// Running a command as a child process with bounded input, output and time.
+//
+// The command is an argument vector executed directly (fork + execvp): never through a shell,
+// never a string assembled from data. Its stdin is either the given bytes (through a pipe) or
+// /dev/null; its stdout is collected up to a size limit; of its stderr only the beginning is
+// kept (the rest is read and dropped, so the child never blocks on a full pipe). The child leads
+// a new process group: on a timeout, or when stdout passes the limit, the whole group is killed
+// with SIGKILL. A child that exits without reading all of its stdin is not an error by itself.
+//
+// run_process() throws eq::Error only when the command cannot be started at all (fork fails,
+// or execvp fails: "cannot run 'cmd': No such file or directory"); every way a started command
+// can end is a value (ProcessResult), for the caller to judge.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace eq::check {
+
+struct ProcessOptions {
+  std::optional<std::string> input;   // bytes for stdin; none = /dev/null
+  double timeout_seconds = 10.0;      // wall-clock limit, > 0
+  std::size_t max_output = 1u << 20;  // stdout bytes kept; one byte more kills the child
+  std::size_t max_error = 4096;       // stderr bytes kept
+  // Environment changes: "NAME=value" sets NAME, a bare "NAME" removes it. Everything else is
+  // inherited.
+  std::vector<std::string> environment;
+};
+
+struct ProcessResult {
+  enum class End {
+    exited,        // exit status in `code`
+    signalled,     // killed by signal `code` (not by us)
+    timed_out,     // killed by us after timeout_seconds
+    output_limit,  // killed by us: stdout passed max_output
+  };
+  End end = End::exited;
+  int code = 0;
+  std::string output;  // stdout (at most max_output bytes)
+  std::string error;   // the beginning of stderr (at most max_error bytes)
+  double seconds = 0.0;
+
+  bool succeeded() const { return end == End::exited && code == 0; }
+  // The first non-empty line of `error`, trimmed; empty when there is none.
+  std::string first_error_line() const;
+  // "exited with status 3", "was killed by signal 11 (Segmentation fault)", "timed out after
+  // 10 s", "printed more than 1048576 bytes": the way it ended, for messages.
+  std::string describe(const ProcessOptions& options) const;
+};
+
+// Runs `argv` (argv[0] is looked up in PATH as execvp does). `argv` must not be empty.
+ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOptions& options);
+
+}  // namespace eq::check

@@ -1,0 +1,43 @@
+#pragma once
+// A file that appears whole or not at all (after ccache's core::AtomicFile).
+//
+// The data goes to a temporary file `<folder>/.<name>.tmp.XXXXXX`, made by mkstemp in the
+// target's folder (so that the final rename stays on one file system). commit() flushes it to
+// disk (fsync), closes it and renames it over the target. The destructor removes the temporary
+// file when commit() was not called or failed; it never commits, so that an error half-way
+// leaves no half-written file. The new file gets the mode of the file it replaces, or
+// 0666 minus the umask. Not thread-safe.
+
+#include <string>
+#include <string_view>
+
+namespace eq::io {
+
+class AtomicFile {
+ public:
+  // Creates the temporary file for `path`. When `overwrite` is false and `path` exists, throws
+  // eq::Error naming it; commit() then also refuses to replace a file that appeared meanwhile.
+  // Throws eq::Error when the temporary file cannot be created.
+  explicit AtomicFile(const std::string& path, bool overwrite = true);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  // Appends `data`; throws eq::Error naming the target when the write fails.
+  void write(std::string_view data);
+  // Syncs, closes and renames the file into place; throws eq::Error naming the target on
+  // failure (the target is then unchanged). Calling it twice is an error.
+  void commit();
+
+  const std::string& path() const { return m_path; }
+  const std::string& temporary_path() const { return m_temporary_path; }
+
+ private:
+  std::string m_path;
+  std::string m_temporary_path;
+  bool m_overwrite;
+  int m_fd = -1;
+  bool m_committed = false;
+};
+
+}  // namespace eq::io

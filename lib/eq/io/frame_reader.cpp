@@ -1,0 +1,210 @@
+#include "eq/io/frame_reader.hpp"
+
+#include <cstring>
+
+#include "eq/error.hpp"
+#include "eq/io/codec.hpp"
+#include "eq/io/jpeg.hpp"
+#include "eq/io/netpbm.hpp"
+#include "eq/io/plugin_loader.hpp"
+#include "eq/io/png.hpp"
+
+namespace eq::io {
+namespace {
+
+constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+bool is_space(unsigned char c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+}
+
+bool is_chunk_type(const unsigned char* type) {
+  for (int i = 0; i < 4; ++i) {
+    const unsigned char c = type[i];
+    if (!((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z')))
+      return false;
+  }
+  return true;
+}
+
+// True when `head`, all that is left of the input, is the start of a PNG or netpbm frame.
+bool cut_stream_frame(ByteSpan head) {
+  if (head.size() < 8 && std::memcmp(head.data(), kPngSignature, head.size()) == 0)
+    return true;
+  if (head.size() >= 3 || head[0] != 'P')
+    return false;
+  return head.size() == 1 || std::strchr("1234567fF", head[1]) != nullptr;
+}
+
+}  // namespace
+
+FrameReader::FrameReader(const std::string& path, const Limits& limits)
+    : m_input(ByteInput::open(path)), m_limits(limits) {}
+
+FrameReader::~FrameReader() = default;
+
+std::string FrameReader::frame_name(int number) const {
+  return "frame " + std::to_string(number) + " of " + name();
+}
+
+void FrameReader::skip_netpbm_whitespace() {
+  for (;;) {
+    if (m_input->available() == 0 && m_input->want(1) == 0)
+      return;
+    const unsigned char* data = m_input->data();
+    std::size_t n = 0;
+    while (n < m_input->available() && is_space(data[n]))
+      ++n;
+    m_input->consume(n);
+    if (m_input->available() > 0)
+      return;
+  }
+}
+
+bool FrameReader::at_end() {
+  if (m_whole_input_read)
+    return true;
+  if (m_after_netpbm)
+    skip_netpbm_whitespace();
+  return m_input->want(1) == 0;
+}
+
+void FrameReader::read_png_frame(const std::string& what) {
+  m_bytes.clear();
+  m_input->read(m_bytes.grow(sizeof kPngSignature), sizeof kPngSignature);
+  for (bool first = true;; first = false) {
+    unsigned char head[8];
+    if (m_input->read(head, 8) < 8) {
+      throw Error(what + " is truncated: the PNG data ends before its IEND chunk");
+    }
+    const std::uint32_t length = load_be32(head);
+    const std::string type(reinterpret_cast<const char*>(head + 4), 4);
+    if (!is_chunk_type(head + 4)) {
+      throw Error(what + " is not a valid PNG: a chunk's type is bytes " +
+                  hex_bytes(ByteSpan(head + 4, 4)));
+    }
+    if (length > 0x7fffffffu) {
+      throw Error(what + " is not a valid PNG: chunk " + quote(type) + " claims " +
+                  std::to_string(length) + " bytes");
+    }
+    if (first && (type != "IHDR" || length != 13)) {
+      throw Error(what + " is not a valid PNG: its first chunk is not IHDR");
+    }
+    const std::size_t body = std::size_t(length) + 4;
+    if (m_bytes.size() + 8 + body > m_limits.max_encoded_bytes) {
+      throw Error(what + " is longer than the limit of " +
+                  std::to_string(m_limits.max_encoded_bytes) + " bytes");
+    }
+    std::memcpy(m_bytes.grow(8), head, 8);
+    const std::size_t offset = m_bytes.size();
+    const std::size_t got = m_input->read(m_bytes.grow(body), body);
+    if (got < body) {
+      throw Error(what + " is truncated: expected " + std::to_string(body) +
+                  " bytes of PNG chunk " + quote(type) + ", got " + std::to_string(got));
+    }
+    if (first) {
+      const unsigned char* ihdr = m_bytes.data() + offset;
+      check_pixel_limit(load_be32(ihdr), load_be32(ihdr + 4), m_limits, what);
+    }
+    if (type == "IEND")
+      return;
+  }
+}
+
+std::optional<Frame> FrameReader::next() {
+  if (m_whole_input_read)
+    return std::nullopt;
+  if (m_after_netpbm)
+    skip_netpbm_whitespace();
+  if (m_input->want(1) == 0)
+    return std::nullopt;
+  const int number = m_frames + 1;
+  const std::string what = frame_name(number);
+  m_input->want(sizeof kPngSignature);
+  const ByteSpan head(m_input->data(), m_input->available());
+  Frame frame;
+  frame.format = sniff_format(head);
+  m_after_netpbm = false;
+  switch (frame.format) {
+    case Format::png:
+      read_png_frame(what);
+      decode_png(m_bytes.span(), m_image, m_limits, what);
+      break;
+    case Format::pnm:
+    case Format::pam:
+    case Format::pfm: {
+      NetpbmHeader header;
+      read_netpbm(*m_input, m_image, header, m_limits, what);
+      frame.tuple_type = std::move(header.tuple_type);
+      m_after_netpbm = true;
+      break;
+    }
+    case Format::jpeg:
+    case Format::other: {
+      if (head.size() < sizeof kPngSignature && cut_stream_frame(head)) {
+        throw Error(what + " is truncated: it ends inside its header");
+      }
+      // A JPEG or other image is the whole rest of the input: a single image.
+      const std::string& whole = number == 1 ? name() : what;
+      m_bytes.clear();
+      m_input->read_to_end(m_bytes, m_limits.max_encoded_bytes, whole);
+      m_whole_input_read = true;
+      if (frame.format == Format::jpeg) {
+        decode_jpeg(m_bytes.span(), m_image, m_limits, whole);
+      } else {
+        decode_other(m_bytes.span(), m_image, m_limits, whole);
+      }
+      break;
+    }
+  }
+  ++m_frames;
+  frame.image = m_image;
+  return frame;
+}
+
+Frame decode_image(ByteSpan bytes, const Limits& limits, const std::string& what) {
+  if (bytes.empty())
+    throw Error(what + " is empty");
+  Frame frame;
+  frame.format = sniff_format(bytes);
+  switch (frame.format) {
+    case Format::png:
+      decode_png(bytes, frame.image, limits, what);
+      break;
+    case Format::jpeg:
+      decode_jpeg(bytes, frame.image, limits, what);
+      break;
+    case Format::pnm:
+    case Format::pam:
+    case Format::pfm: {
+      NetpbmHeader header;
+      decode_netpbm(bytes, frame.image, header, limits, what);
+      frame.tuple_type = std::move(header.tuple_type);
+      break;
+    }
+    case Format::other:
+      decode_other(bytes, frame.image, limits, what);
+      break;
+  }
+  return frame;
+}
+
+Frame read_image_file(const std::string& path, const Limits& limits) {
+  FrameReader reader(path, limits);
+  auto frame = reader.next();
+  if (!frame)
+    throw Error(reader.name() + " is empty: it holds no image");
+  if (!reader.at_end()) {
+    const ByteSpan rest(reader.m_input->data(), reader.m_input->want(8));
+    const Format next = sniff_format(rest);
+    if (next == Format::png || next == Format::pnm || next == Format::pam || next == Format::pfm) {
+      throw Error(reader.name() +
+                  " holds more than one image (a stream of frames); read it as a frame stream");
+    }
+    throw Error(reader.name() + " has unexpected bytes after its image (starting with bytes " +
+                hex_bytes(rest) + ")");
+  }
+  return std::move(*frame);
+}
+
+}  // namespace eq::io

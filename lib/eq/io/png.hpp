@@ -1,0 +1,35 @@
+#pragma once
+// PNG from and to memory, through libpng.
+//
+// Decoding gives the file's channels in the file's order: gray, gray+alpha, RGB or RGBA, 8- or
+// 16-bit (16-bit samples in host byte order). Palettes become RGB, bit depths below 8 are scaled
+// to 8 bits, and a tRNS chunk becomes an alpha channel (so a palette with transparency gives
+// RGBA, like OpenCV; a gray or RGB image with tRNS gains alpha too, which OpenCV drops for
+// gray). Gamma, colour-space and text chunks are ignored: the samples are returned as stored.
+// Interlaced images are de-interlaced. CRC errors and corrupt compressed data are errors.
+//
+// Encoding writes gray, gray+alpha, RGB or RGBA at 8 or 16 bits, not interlaced, no ancillary
+// chunks. `level` 1 (the default of WriteOptions) is OpenCV's fast setting: zlib level 1, Z_RLE
+// and the Sub filter on every row, which encodes 224x224 RGB photos about twice as fast as zlib
+// level 1 with adaptive filters for files a few percent larger. Level 0 stores the pixels
+// uncompressed; levels 2 to 9 use that zlib level with adaptive filters (smaller, slower).
+
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "eq/io/bytes.hpp"
+#include "eq/io/frame.hpp"
+
+namespace eq::io {
+
+// Decodes the PNG that `bytes` holds (bytes after its IEND chunk are ignored) into `out`.
+// Throws eq::Error naming `what` when the data is not a valid PNG, is truncated, or announces
+// more pixels than `limits` allow (checked before any pixel memory is allocated).
+void decode_png(ByteSpan bytes, cv::Mat& out, const Limits& limits = {},
+                const std::string& what = "the image");
+
+// Replaces `out` with the PNG encoding of `image` (8- or 16-bit, 1 to 4 channels; any other
+// image is an eq::Error). `level` is clamped to 0..9.
+void encode_png(const cv::Mat& image, int level, std::string& out);
+
+}  // namespace eq::io

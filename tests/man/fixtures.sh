@@ -1,0 +1,93 @@
+#!/bin/bash
+# Makes the files the EXAMPLES of man/*.[17] use, in the folder given:
+#   bash tests/man/fixtures.sh DIR        (env EQ_SOURCE_DIR = repo root, optional)
+#
+# Fixtures (the pages' sources list the ones they use in a roff comment):
+#   photo.png         a non-square colour photo, 451x300 RGB (scikit-image's chelsea.png)
+#   camera.png        a square grey photo, 512x512 (scikit-image's camera.png)
+#   coins.png         a non-square grey photo, 384x303 (scikit-image's coins.png)
+#   height.pfm        a 1-channel float height map of photo.png's size (a bump, in metres)
+#   a.pam, b.pam      two small 64x48 RGB PAM frames (P7), a bright blob in each
+#   scene.png         a tabletop scene: the first of $EQ_SOURCE_DIR/examples/scenes/*.png,
+#                     or scikit-image's coffee.png when there is none
+#   pick_policy.py    $EQ_SOURCE_DIR/examples/policy/pick_policy.py (a non-equivariant policy
+#                     that reads an image on stdin and prints {"pick":[x,y],"angle":rad})
+#   pick.schema.json  $EQ_SOURCE_DIR/examples/pick.schema.json, or an equivalent schema
+#                     (/pick pixel_point, /angle planar_angle) when the file is not there yet
+# Only perl and coreutils are needed; python is used only to find scikit-image's data when it
+# is not at the Debian path.
+set -euo pipefail
+
+dir=${1:?usage: fixtures.sh DIR}
+src=${EQ_SOURCE_DIR:-$(cd "$(dirname "$0")/../.." && pwd)}
+
+die() {
+  echo "fixtures.sh: $*" >&2
+  exit 2
+}
+
+data=/usr/lib/python3/dist-packages/skimage/data
+if [ ! -r "$data/chelsea.png" ]; then
+  data=$(/usr/bin/python3 -c 'import os, skimage; print(os.path.dirname(skimage.__file__) + "/data")' \
+    2>/dev/null || true)
+fi
+[ -r "$data/chelsea.png" ] || die "cannot find scikit-image's data (install python3-skimage)"
+
+cp "$data/chelsea.png" "$dir/photo.png"
+cp "$data/camera.png" "$dir/camera.png"
+cp "$data/coins.png" "$dir/coins.png"
+
+scene=""
+for f in "$src"/examples/scenes/*.png; do
+  if [ -r "$f" ]; then
+    scene=$f
+    break
+  fi
+done
+cp "${scene:-$data/coffee.png}" "$dir/scene.png"
+
+if [ -r "$src/examples/policy/pick_policy.py" ]; then
+  cp "$src/examples/policy/pick_policy.py" "$dir/pick_policy.py"
+fi
+if [ -r "$src/examples/pick.schema.json" ]; then
+  cp "$src/examples/pick.schema.json" "$dir/pick.schema.json"
+else
+  cat >"$dir/pick.schema.json" <<'EOF'
+{"fields": [{"path": "/pick", "type": "pixel_point"},
+            {"path": "/angle", "type": "planar_angle"}]}
+EOF
+fi
+
+# Two PAM frames with a Gaussian blob each, and a height map of photo.png's size.
+perl - "$dir" <<'EOF'
+use strict;
+use warnings;
+my $dir = shift;
+
+sub pam {
+  my ($path, $w, $h, $cx, $cy, @rgb) = @_;
+  open(my $f, '>:raw', $path) or die "$path: $!";
+  print $f "P7\nWIDTH $w\nHEIGHT $h\nDEPTH 3\nMAXVAL 255\nTUPLTYPE RGB\nENDHDR\n";
+  for my $y (0 .. $h - 1) {
+    for my $x (0 .. $w - 1) {
+      my $v = exp(-(($x - $cx)**2 + ($y - $cy)**2) / 60.0);
+      print $f pack('C3', map { int(20 + $_ * $v + 0.5) } @rgb);
+    }
+  }
+  close($f) or die "$path: $!";
+}
+pam("$dir/a.pam", 64, 48, 15, 10, 230, 120, 40);
+pam("$dir/b.pam", 64, 48, 50, 36, 40, 200, 120);
+
+open(my $png, '<:raw', "$dir/photo.png") or die "photo.png: $!";
+read($png, my $head, 24) == 24 or die "photo.png: short file";
+close($png);
+my ($w, $h) = unpack('N2', substr($head, 16, 8));
+open(my $pfm, '>:raw', "$dir/height.pfm") or die "height.pfm: $!";
+print $pfm "Pf\n$w $h\n-1.0\n";    # negative scale: little-endian floats
+for (my $y = $h - 1; $y >= 0; --$y) {    # PFM rows run bottom to top
+  print $pfm pack('f<*', map { 0.05 * exp(-(($_ - 0.7 * $w)**2 + ($y - 0.3 * $h)**2) / 3200.0) }
+                          0 .. $w - 1);
+}
+close($pfm) or die "height.pfm: $!";
+EOF

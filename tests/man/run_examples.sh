@@ -1,0 +1,146 @@
+#!/bin/bash
+# Runs the EXAMPLES of one man page as a test: bash tests/man/run_examples.sh man/PAGE
+#
+# Environment: EQ_BIN = folder of the eq-* binaries (put first on PATH; default: PATH as is),
+# EQ_SOURCE_DIR = repo root (default: two folders up from this script).
+#
+# What counts as an example: inside every .EX ... .EE block of the page, a line that starts
+# with "$ " is a command; a command line ending in a backslash continues on the next line.
+# A line "(exit status N)" right after a command says the command must exit with exactly N;
+# otherwise it must exit 0. Every other line of the block (expected output, comments) and
+# every roff request inside it is ignored. Roff escapes in commands are undone: \- -> -,
+# \e -> \, \(aq -> ', \(dq -> ", \(rs -> \, \(ga -> `, \(ti -> ~, \(ha -> ^, \& -> nothing,
+# "\ " -> space.
+#
+# The commands run in order (later ones may use earlier ones' files) in one fresh temporary
+# folder that holds the fixtures of tests/man/fixtures.sh:
+#   photo.png camera.png coins.png height.pfm a.pam b.pam scene.png pick_policy.py
+#   pick.schema.json
+# each as `bash -e -o pipefail -c COMMAND`, stdin from /dev/null, at most 300 s.
+#
+# Exit 0 when every command exits as expected; 1 when one does not (saying which page, which
+# command, and its stderr); 2 for bad usage or when the fixtures cannot be made.
+set -uo pipefail
+
+page=${1:?usage: run_examples.sh PAGE}
+[ -r "$page" ] || { echo "run_examples.sh: cannot read '$page'" >&2; exit 2; }
+here=$(cd "$(dirname "$0")" && pwd)
+export EQ_SOURCE_DIR=${EQ_SOURCE_DIR:-$(cd "$here/../.." && pwd)}
+if [ -n "${EQ_BIN:-}" ]; then
+  EQ_BIN=$(cd "$EQ_BIN" && pwd)
+  export PATH="$EQ_BIN:$PATH"
+fi
+name=$(basename "$page")
+
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/eq-man-examples.XXXXXX")
+trap 'rm -rf "$tmp"' EXIT
+mkdir "$tmp/work" "$tmp/cmds"
+
+# The examples call python3 for the example policy, which needs numpy. When the first python3
+# on PATH (a pyenv shim, say) lacks it but the system's has it, the system's comes first.
+if ! python3 -c 'import numpy' >/dev/null 2>&1 && /usr/bin/python3 -c 'import numpy' >/dev/null 2>&1; then
+  mkdir "$tmp/python"
+  ln -s /usr/bin/python3 "$tmp/python/python3"
+  export PATH="$tmp/python:$PATH"
+fi
+
+bash "$here/fixtures.sh" "$tmp/work" || { echo "run_examples.sh: $name: cannot make the fixtures" >&2; exit 2; }
+
+# Extract the commands: cmds/N holds command N, cmds/N.status its expected status, cmds/N.line
+# the page line it starts on.
+perl - "$page" "$tmp/cmds" <<'EOF' || { echo "run_examples.sh: $name: cannot read the examples" >&2; exit 2; }
+use strict;
+use warnings;
+my ($page, $out) = @ARGV;
+my %named = ('aq' => "'", 'dq' => '"', 'rs' => '\\', 'ga' => '`', 'ti' => '~', 'ha' => '^',
+             'em' => '--', 'en' => '-', 'hy' => '-', 'mi' => '-');
+sub unescape {
+  my ($s) = @_;
+  $s =~ s{\\(\((..)|\[([^\]]*)\]|f(?:\[[^\]]*\]|\(..|.)|.)}{
+    my ($all, $two, $long) = ($1, $2, $3);
+    my $name = defined $two ? $two : $long;
+    if (defined $name) {
+      exists $named{$name} or die "$page: unknown escape \\$all in an example\n";
+      $named{$name};
+    } elsif ($all =~ /^f/) { '' }
+    elsif ($all eq '-') { '-' }
+    elsif ($all eq 'e') { '\\' }
+    elsif ($all eq '&') { '' }
+    elsif ($all eq ' ') { ' ' }
+    elsif ($all eq '\\') { '\\' }
+    else { die "$page: unknown escape \\$all in an example\n" }
+  }ge;
+  return $s;
+}
+open(my $in, '<', $page) or die "$page: $!\n";
+my ($in_block, $continued, $last) = (0, 0, undef);
+my @cmds;
+while (my $line = <$in>) {
+  chomp $line;
+  if ($line =~ /^\.EX\b/) { ($in_block, $continued, $last) = (1, 0, undef); next; }
+  if ($line =~ /^\.EE\b/) {
+    die "$page:$.: a command ends with a backslash at the end of its block\n" if $continued;
+    ($in_block, $last) = (0, undef);
+    next;
+  }
+  next unless $in_block;
+  next if $line =~ /^[.']/;    # requests and comments
+  my $text = unescape($line);
+  if ($continued) {
+    $cmds[-1]{text} .= "\n$text";
+    $continued = $text =~ /\\$/;
+    next;
+  }
+  if ($text =~ /^\$ (.*)$/) {
+    push @cmds, {text => $1, status => 0, line => $.};
+    $continued = $1 =~ /\\$/;
+    $last = $#cmds;
+    next;
+  }
+  if (defined $last && $text =~ /^\(exit status (\d+)\)\s*$/) {
+    $cmds[$last]{status} = $1;
+  }
+  $last = undef;
+}
+my $n = 0;
+for my $c (@cmds) {
+  ++$n;
+  for (['', $c->{text} . "\n"], ['.status', "$c->{status}\n"], ['.line', "$c->{line}\n"]) {
+    open(my $f, '>', "$out/$n$_->[0]") or die "$out/$n: $!\n";
+    print $f $_->[1];
+    close $f;
+  }
+}
+EOF
+
+count=$(find "$tmp/cmds" -name '*.status' | wc -l)
+if [ "$count" -eq 0 ]; then
+  echo "run_examples.sh: $name: no examples (\"\$ \" lines inside .EX/.EE)" >&2
+  exit 1
+fi
+
+failed=0
+for ((n = 1; n <= count; ++n)); do
+  cmd=$(cat "$tmp/cmds/$n")
+  want=$(cat "$tmp/cmds/$n.status")
+  line=$(cat "$tmp/cmds/$n.line")
+  (cd "$tmp/work" && timeout 300 bash -e -o pipefail -c "$cmd") \
+    </dev/null >"$tmp/stdout" 2>"$tmp/stderr"
+  got=$?
+  if [ "$got" -ne "$want" ]; then
+    echo "run_examples.sh: $name:$line: example $n exited $got, expected $want:" >&2
+    printf '  $ %s\n' "$cmd" >&2
+    if [ -s "$tmp/stderr" ]; then
+      echo "  its stderr:" >&2
+      head -n 20 "$tmp/stderr" | sed 's/^/    /' >&2
+    fi
+    failed=1
+    break  # later examples may need this one's output
+  fi
+done
+
+if [ "$failed" -ne 0 ]; then
+  exit 1
+fi
+echo "run_examples.sh: $name: $count examples passed"
+exit 0
