@@ -13,13 +13,15 @@
 set -uo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-[ -n "${EQ_BIN:-}" ] && PATH="$EQ_BIN:$PATH"
+[ -n "${EQ_BIN:-}" ] && PATH="$(cd "$EQ_BIN" && pwd):$PATH"
 command -v eq-check >/dev/null || PATH="$here/../build:$PATH"
 command -v eq-check >/dev/null || { echo "demo.sh: eq-check is not on PATH (set EQ_BIN)" >&2; exit 2; }
 
-policy="$here/policy/pick_policy.py"
-schema="$here/pick.schema.json"
-scenes=("$here"/scenes/*.png)
+# From the top of the source tree, so that the reports name files as the README does.
+cd "$here/.."
+policy=examples/policy/pick_policy.py
+schema=examples/pick.schema.json
+scenes=(examples/scenes/*.png)
 unexpected=0
 
 # expect STATUS WHAT COMMAND...: runs COMMAND, shows its report, and says whether it ended as
@@ -27,7 +29,7 @@ unexpected=0
 expect() {
   local want=$1 what=$2 got
   shift 2
-  echo "\$ ${*/#$here/examples}"
+  echo "\$ $*"
   "$@"
   got=$?
   if [ "$got" -eq "$want" ]; then

@@ -5,6 +5,10 @@
 // canonical image, on stdout. The transform records go to -t FILE, one JSON line per frame.
 // With --apply, frames are turned by given records instead (e.g. a height map with its colour
 // image's transform).
+//
+// The record file is committed before the last frame is written, so that in a one-frame
+// pipeline (eq-canon -t t.json | policy | eq-uncanon -t t.json) the record exists before the
+// policy has seen its image.
 #include <optional>
 
 #include "eq/canon.hpp"
@@ -39,6 +43,13 @@ int main(int argc, char** argv) {
   return eq::run_tool(app, argc, argv, [&] {
     if (scoring.list) return (eq::ScorerOptions::print_list(), 0);
     if (activations && scores_path.empty()) throw eq::UsageError("--activations needs --scores");
+    if (transform_out == "-") {
+      throw eq::UsageError("-t - would mix records with the images on standard output; name a file");
+    }
+    if ((scores_path == "-" || apply_path == "-") && input == "-") {
+      throw eq::UsageError("the images and the " + std::string(scores_path == "-" ? "scores" : "records") +
+                           " cannot both come from standard input");
+    }
     const eq::OrbitSpec spec = orbit.spec();
     const eq::io::Limits limits = output.limits();
     auto scorer = scores_path.empty() && apply_path.empty() ? scoring.make() : nullptr;
@@ -51,26 +62,38 @@ int main(int argc, char** argv) {
 
     eq::io::FrameReader reader(input, limits);
     eq::io::FrameWriter writer(stdout);
+    std::string pending;  // the last canonical frame, encoded, held back until the records are
+    eq::io::Format pending_format = eq::io::Format::png;
+    bool have_pending = false;
     while (auto frame = reader.next()) {
       const int number = reader.frames_read();
       eq::TransformRecord record;
+      eq::OrbitSpec frame_spec = spec;
       if (applied) {
         auto doc = applied->next();
         if (!doc) throw eq::Error("the records of --apply end before frame " + std::to_string(number));
         record = eq::record_from_json(*doc);
         eq::check_fits(record, frame->image.size(), "frame " + std::to_string(number));
+        frame_spec = record.spec;  // options given explicitly override the record's
+        if (app.count("--fill")) frame_spec.fill = spec.fill;
+        if (app.count("--interp")) frame_spec.interpolation = spec.interpolation;
+        if (app.count("--disk-mask")) frame_spec.disk_mask = spec.disk_mask;
       }
-      const eq::Orbit o(frame->image, applied ? record.spec : spec);
+      const eq::Orbit o(frame->image, frame_spec);
       if (!applied) {
         const auto scores = external ? external->next(spec.group, number) : scorer->score(o);
         record = eq::canonicalize(o, scores, external ? "external" : scorer->name(),
                                   scoring.tie_tolerance);
       }
       const cv::Mat& canonical = o.element(record.element);
-      writer.write(canonical, {output.format_for(frame->format, canonical)});
+      if (have_pending) writer.write_encoded(pending, pending_format);
+      pending_format = output.format_for(frame->format, canonical);
+      eq::io::encode(canonical, {pending_format}, pending);
+      have_pending = true;
       if (records) records->write(eq::to_json(record).dump() + "\n");
     }
     if (records) records->commit();
+    if (have_pending) writer.write_encoded(pending, pending_format);
     return 0;
   });
 }

@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
   app.add_option("IMAGE", input, "input image or frame stream (- for stdin)");
 
   return eq::run_tool(app, argc, argv, [&] {
+    if (index_path == "-") {
+      throw eq::UsageError("--index - would mix records with the images on standard output; "
+                           "name a file, or use -O DIR to get the index on standard output");
+    }
     const eq::OrbitSpec spec = orbit.spec();
     const eq::io::Limits limits = output.limits();
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir)) {

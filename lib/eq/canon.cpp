@@ -41,7 +41,8 @@ int compare_pixels(const cv::Mat& a, const cv::Mat& b) {
           const auto* in = src.ptr<std::int32_t>(y);
           auto* out = dst.ptr<std::int32_t>(y);
           for (int i = 0; i < src.cols * src.channels(); ++i) {
-            out[i] = in[i] < 0 ? static_cast<std::int32_t>(0x80000000u - std::uint32_t(in[i]))
+            // Negative: -1 - magnitude bits, so that -0.0 (key -1) sorts below +0.0 (key 0).
+            out[i] = in[i] < 0 ? static_cast<std::int32_t>(0x7fffffffu - std::uint32_t(in[i]))
                                : in[i];
           }
         }

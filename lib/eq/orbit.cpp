@@ -76,7 +76,9 @@ bool is_grid_permutation(const Affine2& map) {
     }
     if (nonzero != 1) return false;
   }
+  // Both rows on one column is singular, not a permutation.
   if (std::abs(l(0, 0)) > 0.5 && std::abs(l(1, 0)) > 0.5) return false;
+  if (std::abs(l(0, 1)) > 0.5 && std::abs(l(1, 1)) > 0.5) return false;
   return near_integer(map.offset().x()) && near_integer(map.offset().y());
 }
 

@@ -1,6 +1,7 @@
 #include "eq/transform.hpp"
 
 #include <cmath>
+#include <numbers>
 
 #include "eq/error.hpp"
 
@@ -55,7 +56,10 @@ double Affine2::rotation_angle() const {
   Eigen::Matrix2d a = linear();
   if (mirrors()) a = a * Eigen::DiagonalMatrix<double, 2>(-1.0, 1.0);
   // With y down, a CCW turn by t is [[cos t, sin t], [-sin t, cos t]].
-  return std::atan2(-a(1, 0), a(0, 0));
+  const double t = std::atan2(-a(1, 0), a(0, 0));
+  // atan2(-0.0, -1) is -pi: a half turn whose matrix holds a +0.0 below the diagonal (an
+  // inverse, a product) is +pi, as the range (-pi, pi] says.
+  return t <= -std::numbers::pi ? std::numbers::pi : t;
 }
 
 cv::Matx23d Affine2::to_cv() const {

@@ -39,8 +39,8 @@ printf '#!/bin/sh\ncat >/dev/null; echo "{\\"place\\": [1, 2]}"\n' >"$tmp/wrong"
 printf '#!/bin/sh\ncat >/dev/null; head -c 3000000 /dev/zero\n' >"$tmp/flood"
 chmod +x "$tmp"/crash "$tmp"/fail "$tmp"/text "$tmp"/slow "$tmp"/wrong "$tmp"/flood
 
-trouble no-subcommand "subcommand" eq-check
-trouble unknown-subcommand "polcy" eq-check polcy "$scene"
+trouble no-check "name a check: canon or policy" eq-check
+trouble unknown-check "unknown check 'polcy' (did you mean 'policy'?)" eq-check polcy "$scene"
 trouble unknown-option "--frobnicate" eq-check canon --frobnicate "$scene"
 trouble unknown-group "'X4'" eq-check canon -g X4 "$scene"
 trouble unknown-scorer "'momentz'" eq-check canon -m momentz "$scene"
@@ -50,9 +50,9 @@ trouble negative-tolerance "'-1'" eq-check canon --tolerance -1 "$scene"
 trouble missing-file "'$tmp/missing.png'" eq-check canon "$tmp/missing.png"
 trouble not-an-image "text.png" eq-check canon "$tmp/text.png"
 trouble stdin-twice "'-'" eq-check canon - -
-trouble no-policy "COMMAND" eq-check policy -s "$schema" "$scene"
+trouble no-policy "needs a policy command after the images: -- COMMAND" eq-check policy -s "$schema" "$scene"
 trouble empty-policy "COMMAND" eq-check policy -s "$schema" "$scene" --
-trouble no-schema "schema" eq-check policy "$scene" -- cat
+trouble no-schema "needs an action schema" eq-check policy "$scene" -- cat
 trouble bad-field-type "pixel_pint" eq-check policy -f /pick=pixel_pint "$scene" -- cat
 trouble missing-schema-file "no.schema.json" eq-check policy -s "$tmp/no.schema.json" "$scene" -- cat
 trouble bad-policy-format "'jpeg'" eq-check policy -s "$schema" --policy-format jpeg "$scene" -- cat
@@ -60,7 +60,7 @@ trouble unknown-policy-format "'gif'" eq-check policy -s "$schema" --policy-form
 trouble zero-timeout "'0'" eq-check policy -s "$schema" --timeout 0 "$scene" -- cat
 trouble bad-angle-tolerance "'-0.5'" eq-check policy -s "$schema" --angle-tolerance -0.5 "$scene" -- cat
 trouble no-such-policy "'$tmp/nonexistent'" eq-check policy -s "$schema" "$scene" -- "$tmp/nonexistent"
-trouble policy-crash "'scene-a.png' as given; its stderr says: model weights missing" \
+trouble policy-crash "scene-a.png' as given; its stderr says: model weights missing" \
   eq-check policy --raw -s "$schema" "$scene" -- "$tmp/crash"
 trouble policy-crash-signal "killed by signal 11" eq-check policy --raw -s "$schema" "$scene" -- "$tmp/crash"
 trouble policy-exit "exited with status 3 on the canonical image of '$scene' as given; its stderr says: no GPU" \

@@ -63,7 +63,7 @@ printf 'not json\n' >"$tmp/bad.json"
 expect 1 "the transform '$tmp/bad.json' is not valid JSON" "$ok" -t "$tmp/bad.json" -f /pick=pixel_point
 from=',"from_canonical":[[0,-1,3],[1,0,0]]'
 printf '%s\n' "${good/"$from"/}" >"$tmp/nofrom.json"
-expect 1 "the transform '$tmp/nofrom.json': the transform record has no \"from_canonical\"" "$ok" -t "$tmp/nofrom.json" -f /pick=pixel_point
+expect 1 "the transform '$tmp/nofrom.json' line 1: the transform record has no \"from_canonical\"" "$ok" -t "$tmp/nofrom.json" -f /pick=pixel_point
 printf '%s\n' "${good/"$from"/,\"from_canonical\":[[0,-1,3],[1,0,1]]}" >"$tmp/mismatch.json"
 expect 1 "\"from_canonical\" is not the inverse of \"to_canonical\"" "$ok" -t "$tmp/mismatch.json" -f /pick=pixel_point
 printf '%s\n' "${good/C4/Q4}" >"$tmp/group.json"

@@ -70,6 +70,10 @@ printf '{\n  "pick": [\n    1,\n    0\n  ]\n}\n' >"$tmp/pretty.json"
 check "pretty file" '{"pick":[3.0,1.0]}' "$("$tool" -t "$tmp/r1.json" -f /pick=pixel_point "$tmp/pretty.json")"
 check "dash" '{"pick":[3.0,1.0]}' "$("$tool" -t "$tmp/r1.json" -f /pick=pixel_point - <"$tmp/pretty.json")"
 
+# The transform may come from stdin when the actions come from a file.
+check "transform on stdin" '{"pick":[3.0,1.0]}' \
+  "$("$tool" -t - -f /pick=pixel_point "$tmp/pretty.json" <"$tmp/r1.json")"
+
 # A multi-line transform file of one record serves every action.
 printf '{"pick":[1,0]}\n{"pick":[0,0]}\n' >"$tmp/two.jsonl"
 check "one record, many actions" $'{"pick":[3.0,1.0]}\n{"pick":[3.0,0.0]}' \

@@ -18,8 +18,8 @@ record() {  # ELEMENT TO FROM: a C4 record of a 4x4 image
   printf '{"group":"C4","element":%s,"canvas":"square","fill":0,"input_size":[4,4],"canonical_size":[4,4],"exact":true,"to_canonical":%s,"from_canonical":%s}\n' "$@"
 }
 # Element 1: from (u, v) -> (3 - v, u). Element 0: the identity. Element 2, the half turn:
-# (u, v) -> (3 - u, 3 - v) both ways; 30 degrees + 180 -> 210, and the half turn keeps an
-# angle in [0, 360): 210 - 180 = 30 on the way back.
+# (u, v) -> (3 - u, 3 - v) both ways; it subtracts 180 degrees from an angle in [0, 180)
+# (30 -> -150) and adds 180 to one in [-180, 0) (-150 -> 30 on the way back).
 {
   record 1 '[[0,1,0],[-1,0,3]]' '[[0,-1,3],[1,0,0]]'
   record 0 '[[1,0,0],[0,1,0]]' '[[1,0,0],[0,1,0]]'
@@ -29,7 +29,7 @@ record() {  # ELEMENT TO FROM: a C4 record of a 4x4 image
 printf '%s\n' '{"pick":[1,0],"a":30}' '{"pick":[1,0],"a":30}' '' '{"pick":[1,0],"a":30}' >"$tmp/actions.jsonl"
 
 fields=(-f /pick=pixel_point -f /a=planar_angle,units=deg)
-expected=$'{"pick":[3.0,1.0],"a":-60.0}\n{"pick":[1.0,0.0],"a":30.0}\n{"pick":[2.0,3.0],"a":210.0}'
+expected=$'{"pick":[3.0,1.0],"a":-60.0}\n{"pick":[1.0,0.0],"a":30.0}\n{"pick":[2.0,3.0],"a":-150.0}'
 got=$("$tool" -t "$tmp/records.jsonl" "${fields[@]}" "$tmp/actions.jsonl")
 check "records per action" "$expected" "$got"
 

@@ -3,7 +3,7 @@
 #
 # Fails (exit 1) when
 #   - `groff -man -ww -z PAGE` prints anything (every warning counts),
-#   - `man -l PAGE` cannot render it (when man is installed),
+#   - `man -l PAGE` fails or prints anything on stderr (when man is installed),
 #   - a required section is missing: NAME, SYNOPSIS, DESCRIPTION, EXIT STATUS, EXAMPLES and
 #     SEE ALSO for section 1; NAME, DESCRIPTION and SEE ALSO for section 7,
 #   - the sections it has are out of man-pages(7) order.
@@ -29,8 +29,12 @@ if [ -n "$out" ]; then
 fi
 
 if command -v man >/dev/null 2>&1; then
-  if ! MANWIDTH=80 LC_ALL=C man -l "$page" >/dev/null 2>&1; then
+  if ! err=$(MANWIDTH=80 LC_ALL=C man -l "$page" 2>&1 >/dev/null); then
     fail "man -l cannot render it"
+  fi
+  if [ -n "$err" ]; then
+    fail "man -l printed:"
+    printf '%s\n' "$err" >&2
   fi
 fi
 

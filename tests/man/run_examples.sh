@@ -18,6 +18,9 @@
 #   pick.schema.json
 # each as `bash -e -o pipefail -c COMMAND`, stdin from /dev/null, at most 300 s.
 #
+# With EQ_EXAMPLES_VERBOSE=1, each command and its output are printed (to compare the output
+# with the page's).
+#
 # Exit 0 when every command exits as expected; 1 when one does not (saying which page, which
 # command, and its stderr); 2 for bad usage or when the fixtures cannot be made.
 set -uo pipefail
@@ -35,14 +38,6 @@ name=$(basename "$page")
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/eq-man-examples.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 mkdir "$tmp/work" "$tmp/cmds"
-
-# The examples call python3 for the example policy, which needs numpy. When the first python3
-# on PATH (a pyenv shim, say) lacks it but the system's has it, the system's comes first.
-if ! python3 -c 'import numpy' >/dev/null 2>&1 && /usr/bin/python3 -c 'import numpy' >/dev/null 2>&1; then
-  mkdir "$tmp/python"
-  ln -s /usr/bin/python3 "$tmp/python/python3"
-  export PATH="$tmp/python:$PATH"
-fi
 
 bash "$here/fixtures.sh" "$tmp/work" || { echo "run_examples.sh: $name: cannot make the fixtures" >&2; exit 2; }
 
@@ -127,6 +122,11 @@ for ((n = 1; n <= count; ++n)); do
   (cd "$tmp/work" && timeout 300 bash -e -o pipefail -c "$cmd") \
     </dev/null >"$tmp/stdout" 2>"$tmp/stderr"
   got=$?
+  if [ "${EQ_EXAMPLES_VERBOSE:-0}" = 1 ]; then
+    printf '$ %s\n' "$cmd"
+    cat "$tmp/stdout" "$tmp/stderr"
+    [ "$got" -eq 0 ] || echo "(exit status $got)"
+  fi
   if [ "$got" -ne "$want" ]; then
     echo "run_examples.sh: $name:$line: example $n exited $got, expected $want:" >&2
     printf '  $ %s\n' "$cmd" >&2

@@ -11,7 +11,9 @@ namespace {
 
 std::vector<std::string> texts(const std::vector<Pointer>& pointers) {
   std::vector<std::string> out;
-  for (const auto& p : pointers) out.push_back(p.to_string());
+  for (const auto& p : pointers) {
+    out.push_back(p.to_string());
+  }
   return out;
 }
 
@@ -87,8 +89,7 @@ TEST(ActionPointer, EscapesKeysFoundByAWildcard) {
 
 TEST(ActionPointer, NamesWhatIsMissing) {
   const Json doc = Json::parse(R"({"pick": [1, 2], "steps": [{"xy": [1, 2]}, {}], "n": 5})");
-  EXPECT_EQ(error_of([&] { Pointer::parse("/place").expand(doc); }),
-            "the action has no /place");
+  EXPECT_EQ(error_of([&] { Pointer::parse("/place").expand(doc); }), "the action has no /place");
   EXPECT_EQ(error_of([&] { Pointer::parse("/steps/*/xy").expand(doc); }),
             "the action has no /steps/1/xy");
   EXPECT_EQ(error_of([&] { Pointer::parse("/steps/5/xy").expand(doc); }),

@@ -33,7 +33,9 @@ class Random {
  public:
   explicit Random(unsigned seed) : m_engine(seed) {}
 
-  double uniform(double lo, double hi) { return std::uniform_real_distribution<>(lo, hi)(m_engine); }
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<>(lo, hi)(m_engine);
+  }
   int integer(int lo, int hi) { return std::uniform_int_distribution<>(lo, hi)(m_engine); }
   Json pixel() {
     return integer(0, 1) ? Json::array({integer(0, 40), integer(0, 40)})
@@ -42,11 +44,17 @@ class Random {
 
   Json action() {
     Json steps = Json::array();
-    for (int i = integer(0, 4); i > 0; --i) steps.push_back({{"xy", pixel()}, {"t", i}});
-    return {{"pick", pixel()},       {"note", "keep me"},
-            {"place", pixel()},      {"push", pixel()},
-            {"theta", uniform(-7, 7)}, {"yaw", uniform(-400, 400)},
-            {"steps", steps},        {"flat", {uniform(0, 30), uniform(0, 30), uniform(-4, 4), 1}},
+    for (int i = integer(0, 4); i > 0; --i) {
+      steps.push_back({{"xy", pixel()}, {"t", i}});
+    }
+    return {{"pick", pixel()},
+            {"note", "keep me"},
+            {"place", pixel()},
+            {"push", pixel()},
+            {"theta", uniform(-7, 7)},
+            {"yaw", uniform(-400, 400)},
+            {"steps", steps},
+            {"flat", {uniform(0, 30), uniform(0, 30), uniform(-4, 4), 1}},
             {"gripper", integer(0, 1) ? Json("open") : Json(0.5)}};
   }
 
@@ -66,9 +74,13 @@ class Random {
 // The largest difference between two JSON documents of the same shape, over numbers; any other
 // difference fails the test.
 double numeric_gap(const Json& a, const Json& b) {
-  if (a.is_number() && b.is_number()) return std::abs(a.get<double>() - b.get<double>());
+  if (a.is_number() && b.is_number()) {
+    return std::abs(a.get<double>() - b.get<double>());
+  }
   EXPECT_EQ(a.type(), b.type()) << a.dump() << " vs " << b.dump();
-  if (a.type() != b.type()) return INFINITY;
+  if (a.type() != b.type()) {
+    return INFINITY;
+  }
   double gap = 0;
   if (a.is_array()) {
     EXPECT_EQ(a.size(), b.size());
@@ -89,7 +101,9 @@ double numeric_gap(const Json& a, const Json& b) {
 
 double worst_distance(const Json& a, const Json& b) {
   double worst = 0;
-  for (const auto& d : schema().compare(a, b)) worst = std::max(worst, d.distance);
+  for (const auto& d : schema().compare(a, b)) {
+    worst = std::max(worst, d.distance);
+  }
   return worst;
 }
 
@@ -140,16 +154,21 @@ TEST(ActionProperty, AnglesFollowTheirDirectionVectors) {
 
 TEST(ActionProperty, DegreesRadiansSensesAndOrdersAgree) {
   Random random(4);
-  const Schema s = Schema::from_shorthands(
-      {"/rad=planar_angle", "/deg=planar_angle,units=deg", "/cw=planar_angle,sense=cw",
-       "/xy=pixel_point", "/yx=pixel_point,order=yx", "/vxy=pixel_vector",
-       "/vyx=pixel_vector,order=yx"});
+  const Schema s = Schema::from_shorthands({"/rad=planar_angle", "/deg=planar_angle,units=deg",
+                                            "/cw=planar_angle,sense=cw", "/xy=pixel_point",
+                                            "/yx=pixel_point,order=yx", "/vxy=pixel_vector",
+                                            "/vyx=pixel_vector,order=yx"});
   for (int trial = 0; trial < 500; ++trial) {
     const double t = random.uniform(-10, 10);
     const Json p = random.pixel();
     const Json swapped = Json::array({p[1], p[0]});
-    const Json out = s.apply({{"rad", t}, {"deg", t * 180 / kPi}, {"cw", -t}, {"xy", p},
-                              {"yx", swapped}, {"vxy", p}, {"vyx", swapped}},
+    const Json out = s.apply({{"rad", t},
+                              {"deg", t * 180 / kPi},
+                              {"cw", -t},
+                              {"xy", p},
+                              {"yx", swapped},
+                              {"vxy", p},
+                              {"vyx", swapped}},
                              random.record().from_canonical);
     const double rad = out["rad"].get<double>();
     EXPECT_LT(std::abs(std::remainder(out["deg"].get<double>() - rad * 180 / kPi, 360)), 1e-9);
@@ -161,12 +180,13 @@ TEST(ActionProperty, DegreesRadiansSensesAndOrdersAgree) {
 
 TEST(ActionProperty, WrapsIntoTheIntervalOnlyWhenAsked) {
   Random random(5);
-  const Schema s = Schema::from_shorthands({"/free=planar_angle,units=deg",
-                                            "/wrapped=planar_angle,units=deg,wrap=[-180,180]",
-                                            "/half=planar_angle,units=deg,period=180,wrap=[0,180]"});
+  const Schema s = Schema::from_shorthands(
+      {"/free=planar_angle,units=deg", "/wrapped=planar_angle,units=deg,wrap=[-180,180]",
+       "/half=planar_angle,units=deg,period=180,wrap=[0,180]"});
   for (int trial = 0; trial < 500; ++trial) {
     const double t = random.uniform(-1000, 1000);
-    const Json out = s.apply({{"free", t}, {"wrapped", t}, {"half", t}}, random.record().to_canonical);
+    const Json out =
+        s.apply({{"free", t}, {"wrapped", t}, {"half", t}}, random.record().to_canonical);
     const double free = out["free"].get<double>();
     const double wrapped = out["wrapped"].get<double>();
     const double half = out["half"].get<double>();

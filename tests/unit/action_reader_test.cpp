@@ -2,10 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <unistd.h>
 
 #include "eq/action/transform_list.hpp"
 #include "eq/error.hpp"
@@ -30,13 +30,16 @@ class TempFile {
   std::string m_path;
 };
 
-std::vector<std::string> read_all(const std::string& text, std::vector<std::string>* where = nullptr) {
+std::vector<std::string> read_all(const std::string& text,
+                                  std::vector<std::string>* where = nullptr) {
   TempFile file(text);
   DocumentReader reader(file.path(), "");
   std::vector<std::string> out;
   while (auto document = reader.next()) {
     out.push_back(document->dump());
-    if (where) where->push_back(reader.where().substr(reader.where().rfind('\'') + 1));
+    if (where) {
+      where->push_back(reader.where().substr(reader.where().rfind('\'') + 1));
+    }
   }
   return out;
 }
@@ -69,8 +72,9 @@ TEST(ActionReader, ReadsJsonLines) {
 
 TEST(ActionReader, NamesBadJson) {
   TempFile lines("{\"a\": 1}\n{\"a\": \n");
-  EXPECT_NE(error_of([&] { read_all("{\"a\": 1}\n{\"a\": \n"); }).find("' line 2 is not valid JSON"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { read_all("{\"a\": 1}\n{\"a\": \n"); }).find("' line 2 is not valid JSON"),
+      std::string::npos);
   const std::string truncated = error_of([&] { read_all("\n{\"a\": [1,\n2"); });
   EXPECT_NE(truncated.find("' is not valid JSON: parse error at line 3"), std::string::npos)
       << truncated;
@@ -106,9 +110,9 @@ TEST(ActionTransformList, NamesBadRecords) {
   std::string missing = kRecord;
   missing.replace(missing.find("\"canvas\":\"square\","), 18, "");
   TempFile no_canvas(std::string(kRecord) + "\n" + missing + "\n");
-  EXPECT_EQ(error_of([&] { TransformList::read(no_canvas.path()); }),
-            "the transform '" + no_canvas.path() +
-                "' line 2: the transform record has no \"canvas\"");
+  EXPECT_EQ(
+      error_of([&] { TransformList::read(no_canvas.path()); }),
+      "the transform '" + no_canvas.path() + "' line 2: the transform record has no \"canvas\"");
   std::string bad_group = kRecord;
   bad_group.replace(bad_group.find("C4"), 2, "Q4");
   TempFile group(bad_group);

@@ -2,10 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <unistd.h>
 
 #include "eq/action/shorthand.hpp"
 #include "eq/error.hpp"
@@ -22,7 +22,9 @@ std::string error_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
-Schema parse(const char* text) { return Schema::from_json(Json::parse(text)); }
+Schema parse(const char* text) {
+  return Schema::from_json(Json::parse(text));
+}
 
 // C4 element 1 on a 4x4 image: (x, y) -> (y, 3 - x).
 Affine2 quarter_turn() {
@@ -77,8 +79,8 @@ TEST(ActionSchema, SlicesPickComponentsOfAFlatArray) {
 }
 
 TEST(ActionSchema, MapsTheWholeDocument) {
-  const Json out = Schema::from_shorthands({"=pixel_point"}).apply(Json::array({1, 0}),
-                                                                    quarter_turn());
+  const Json out =
+      Schema::from_shorthands({"=pixel_point"}).apply(Json::array({1, 0}), quarter_turn());
   EXPECT_EQ(out.dump(), "[0.0,2.0]");
   EXPECT_EQ(error_of([] { Schema::from_shorthands({"=pixel_point"}).apply("x", Affine2()); }),
             "the action must be [x, y] numbers, not \"x\"");
@@ -135,14 +137,17 @@ TEST(ActionSchema, NamesBadFields) {
   EXPECT_EQ(error_of([] { Schema::from_shorthands({"/a=invariant,slice=[2,1]"}); }),
             "the field '/a=invariant,slice=[2,1]': \"slice\" must be [begin, end] in integers with "
             "0 <= begin < end, not [2,1]");
-  EXPECT_NE(error_of([] { Schema::from_shorthands({"/a=planar_angle,units=deg,period=7"}); })
-                .find("\"period\" must be a whole fraction of the full turn (360.0, 180.0"),
+  EXPECT_NE(error_of([] {
+              Schema::from_shorthands({"/a=planar_angle,units=deg,period=7"});
+            }).find("\"period\" must be a whole fraction of the full turn (360.0, 180.0"),
             std::string::npos);
-  EXPECT_NE(error_of([] { Schema::from_shorthands({"/a=planar_angle,units=deg,wrap=[0,180]"}); })
-                .find("\"wrap\" must be [lo, hi] with hi - lo a multiple of the period 360.0"),
+  EXPECT_NE(error_of([] {
+              Schema::from_shorthands({"/a=planar_angle,units=deg,wrap=[0,180]"});
+            }).find("\"wrap\" must be [lo, hi] with hi - lo a multiple of the period 360.0"),
             std::string::npos);
-  EXPECT_NE(error_of([] { Schema::from_shorthands({"/a=planar_angle,wrap=[1,1]"}); })
-                .find("\"wrap\" must be [lo, hi] in numbers with lo < hi, not [1,1]"),
+  EXPECT_NE(error_of([] {
+              Schema::from_shorthands({"/a=planar_angle,wrap=[1,1]"});
+            }).find("\"wrap\" must be [lo, hi] in numbers with lo < hi, not [1,1]"),
             std::string::npos);
 }
 
@@ -161,14 +166,13 @@ TEST(ActionSchema, RefusesToMapAValueTwice) {
   EXPECT_EQ(conflict({"/f=pixel_point,slice=[0,2]", "/f=pixel_vector,slice=[1,3]"}),
             "two fields of the schema name the same value, /f[0:2] and /f[1:3]; it would be "
             "mapped twice");
-  EXPECT_EQ(conflict({"/f=pixel_point,slice=[0,2]", "/f=planar_angle,slice=[2,3]"}),
-            "(no error)");
+  EXPECT_EQ(conflict({"/f=pixel_point,slice=[0,2]", "/f=planar_angle,slice=[2,3]"}), "(no error)");
 }
 
 TEST(ActionSchema, WritesItselfOut) {
-  const Schema schema = Schema::from_shorthands(
-      {"/a~1b=pixel_point,order=yx", "/t=planar_angle,units=deg,wrap=[-180,180]",
-       "/f=invariant,slice=[1,2]"});
+  const Schema schema = Schema::from_shorthands({"/a~1b=pixel_point,order=yx",
+                                                 "/t=planar_angle,units=deg,wrap=[-180,180]",
+                                                 "/f=invariant,slice=[1,2]"});
   const Json expected = Json::parse(R"({"fields": [
       {"path": "/a~1b", "type": "pixel_point", "order": "yx"},
       {"path": "/t", "type": "planar_angle", "units": "deg", "sense": "ccw", "period": 360.0,
@@ -183,8 +187,9 @@ TEST(ActionSchema, ReadsArgumentsInlineOrFromFiles) {
                 .fields()
                 .size(),
             1u);
-  EXPECT_NE(error_of([] { Schema::from_argument("{\"fields\": ["); })
-                .find("the inline schema is not valid JSON: parse error"),
+  EXPECT_NE(error_of([] {
+              Schema::from_argument("{\"fields\": [");
+            }).find("the inline schema is not valid JSON: parse error"),
             std::string::npos);
   const auto path = std::filesystem::temp_directory_path() /
                     ("eq_action_schema_" + std::to_string(::getpid()) + ".json");
@@ -212,7 +217,8 @@ TEST(ActionShorthand, SplitsAtTopLevelCommas) {
   EXPECT_EQ(parse_shorthand("/angle=planar_angle,units=deg,wrap=[-180,180],period=90"),
             Json::parse(R"({"path": "/angle", "type": "planar_angle", "units": "deg",
                             "wrap": [-180, 180], "period": 90})"));
-  EXPECT_EQ(parse_shorthand("/a,b=invariant"), Json::parse(R"({"path": "/a,b", "type": "invariant"})"));
+  EXPECT_EQ(parse_shorthand("/a,b=invariant"),
+            Json::parse(R"({"path": "/a,b", "type": "invariant"})"));
   EXPECT_EQ(parse_shorthand("/a=pixel_point,order=\"yx\""),
             Json::parse(R"({"path": "/a", "type": "pixel_point", "order": "yx"})"));
   EXPECT_EQ(parse_shorthand("=invariant")["path"], "");

@@ -54,16 +54,16 @@ TEST(ActionPixel, QuarterTurnsOfAPaddedImageByHand) {
     }
   }
   // And back: canonical (u, v) under from_canonical of r^1 is the input (4 - v, u - 1).
-  expect_pair(map_value("pixel_point", Json::array({3, 4}), record_5x3("C4", 1).from_canonical),
-              0, 2);
+  expect_pair(map_value("pixel_point", Json::array({3, 4}), record_5x3("C4", 1).from_canonical), 0,
+              2);
 }
 
 TEST(ActionPixel, VectorsTurnWithoutTheShift) {
   const Affine2 r1 = record_5x3("C4", 1).to_canonical;
   expect_pair(map_value("pixel_vector", Json::array({2, 1}), r1), 1, -2);
   expect_pair(map_value("pixel_vector", Json::array({0, 0}), r1), 0, 0);
-  expect_pair(map_value("pixel_vector", Json::array({2, 1}), record_5x3("D4", 4).to_canonical),
-              -2, 1);
+  expect_pair(map_value("pixel_vector", Json::array({2, 1}), record_5x3("D4", 4).to_canonical), -2,
+              1);
   expect_pair(map_value("pixel_vector", Json::array({2, 1}), Affine2::translation(7, 9)), 2, 1);
 }
 
@@ -114,10 +114,14 @@ TEST(ActionPixel, IntegersBecomeFloatsAndShapesAreChecked) {
 }
 
 // The angle (CCW as displayed) of a pixel-space direction, y down.
-double direction_angle(const Eigen::Vector2d& d) { return std::atan2(-d.y(), d.x()); }
+double direction_angle(const Eigen::Vector2d& d) {
+  return std::atan2(-d.y(), d.x());
+}
 
 // |a - b| modulo 2 pi.
-double angle_gap(double a, double b) { return std::abs(std::remainder(a - b, 2 * kPi)); }
+double angle_gap(double a, double b) {
+  return std::abs(std::remainder(a - b, 2 * kPi));
+}
 
 TEST(ActionAngle, QuarterTurnsAndMirrorsByHand) {
   const double t = 0.25;
@@ -127,9 +131,9 @@ TEST(ActionAngle, QuarterTurnsAndMirrorsByHand) {
   EXPECT_NEAR(angle("C4", 1), t + kPi / 2, 1e-15);
   EXPECT_NEAR(angle("C4", 2), t - kPi, 1e-15);  // a half turn moves [0, pi) down
   EXPECT_NEAR(angle("C4", 3), t - kPi / 2, 1e-15);
-  EXPECT_NEAR(angle("D4", 4), kPi - t, 1e-15);   // f: right becomes left
+  EXPECT_NEAR(angle("D4", 4), kPi - t, 1e-15);       // f: right becomes left
   EXPECT_NEAR(angle("D4", 5), -kPi / 2 - t, 1e-15);  // r f: right -> left -> down
-  EXPECT_NEAR(angle("D4", 6), -t, 1e-15);        // r^2 f mirrors y
+  EXPECT_NEAR(angle("D4", 6), -t, 1e-15);            // r^2 f mirrors y
   EXPECT_NEAR(angle("D4", 7), kPi / 2 - t, 1e-15);
   EXPECT_NEAR(map_value("planar_angle", -0.5, record_5x3("C4", 2).to_canonical).get<double>(),
               kPi - 0.5, 1e-15);
@@ -146,7 +150,9 @@ TEST(ActionAngle, FollowsEigenRotation2D) {
   for (double turn : {0.0, 0.4, 1.9, -2.2, kPi / 2, 3.0}) {
     for (bool mirror : {false, true}) {
       Eigen::Matrix2d up = Eigen::Rotation2D<double>(turn).toRotationMatrix();
-      if (mirror) up = up * Eigen::Vector2d(-1, 1).asDiagonal();
+      if (mirror) {
+        up = up * Eigen::Vector2d(-1, 1).asDiagonal();
+      }
       const Affine2 map = Affine2::about(S * up * S, Eigen::Vector2d(3, 4));
       for (double t : {0.0, 0.7, -1.3, 2.9, 6.0}) {
         const double got = map_value("planar_angle", t, map).get<double>();
@@ -171,8 +177,8 @@ TEST(ActionAngle, IsNotWrappedUnlessAsked) {
   EXPECT_EQ(map_value("planar_angle,units=deg,wrap=[-180,180]", 100, r1), -170.0);
   EXPECT_EQ(map_value("planar_angle,units=deg,wrap=[-180,180]", 90, r1), -180.0);
   EXPECT_EQ(map_value("planar_angle,units=deg,period=180,wrap=[-90,90]", 10, r1), -80.0);
-  const double w = map_value("planar_angle,wrap=[-3.141592653589793,3.141592653589793]", 3.0, r1)
-                       .get<double>();
+  const double w =
+      map_value("planar_angle,wrap=[-3.141592653589793,3.141592653589793]", 3.0, r1).get<double>();
   EXPECT_NEAR(w, 3.0 + kPi / 2 - 2 * kPi, 1e-12);
 }
 

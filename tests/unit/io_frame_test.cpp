@@ -22,8 +22,9 @@ std::string message_of(const std::function<void()>& f) {
 }
 
 TEST(IoFrame, ParsesFormatNames) {
-  for (const auto& name : format_names())
+  for (const auto& name : format_names()) {
     EXPECT_EQ(to_string(parse_format(name)), name);
+  }
   EXPECT_EQ(parse_format("jpg"), Format::jpeg);
   EXPECT_THROW(parse_format("tiff"), UsageError);
   EXPECT_THROW(parse_format("PNG"), UsageError);

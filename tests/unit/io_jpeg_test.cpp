@@ -107,8 +107,9 @@ std::string cmyk_jpeg(const cv::Mat& cmyk) {
 }
 
 TEST(IoJpeg, SamplePhotosMatchImreadWithinTheIdct) {
-  if (!test::have_skimage())
+  if (!test::have_skimage()) {
     GTEST_SKIP() << "python3-skimage's sample images are not installed";
+  }
   for (const char* name : {"hubble_deep_field.jpg", "rocket.jpg", "retina.jpg"}) {
     const std::string path = test::skimage_data_dir() + "/" + name;
     const cv::Mat expected = bgr_to_rgb(cv::imread(path, cv::IMREAD_UNCHANGED));
@@ -179,10 +180,8 @@ TEST(IoJpeg, TruncatedDataIsAnError) {
   EXPECT_EQ(message_of(bytes.substr(0, bytes.size() / 2)),
             "'test.jpg' is truncated: the JPEG data ends before the image does");
   if (test::have_skimage()) {
-    // imgcodecs pads this one with gray; a filter should say that the input is damaged.
     const std::string path = test::skimage_data_dir() + "/truncated.jpg";
-    EXPECT_FALSE(cv::imread(path).empty());
-    EXPECT_NE(message_of(iotest::read_file(path)).find("truncated"), std::string::npos);
+    EXPECT_NE(message_of(iotest::read_file(path)).find("is truncated"), std::string::npos);
   }
 }
 

@@ -34,8 +34,9 @@ cv::Mat decode(const std::string& bytes, const Limits& limits = {},
   cv::Mat image;
   NetpbmHeader header;
   decode_netpbm(span_of(bytes), image, header, limits, "'test'");
-  if (tuple_type != nullptr)
+  if (tuple_type != nullptr) {
     *tuple_type = header.tuple_type;
+  }
   return image;
 }
 
@@ -74,8 +75,9 @@ std::string floats(std::initializer_list<float> values, bool big_endian) {
 cv::Mat mat8(int rows, int cols, int channels, std::initializer_list<int> values) {
   cv::Mat image(rows, cols, CV_8UC(channels));
   int i = 0;
-  for (int v : values)
+  for (int v : values) {
     image.data[i++] = static_cast<unsigned char>(v);
+  }
   EXPECT_EQ(static_cast<std::size_t>(i), image.total() * channels);
   return image;
 }
@@ -200,10 +202,14 @@ TEST(IoNetpbm, RoundTripsEveryFormatDepthAndChannelCount) {
         SCOPED_TRACE(std::string(c.name) + " type " + std::to_string(type) + " " +
                      std::to_string(size.width) + "x" + std::to_string(size.height));
         EXPECT_EQ(max_difference(decode(bytes), image), 0);
-        // imgcodecs, an independent reader, agrees (its PAM reader cannot read 2 or 4
-        // channels correctly, see platform-notes.md).
-        if (c.name != std::string("pam") || image.channels() == 1 || image.channels() == 3) {
-          EXPECT_EQ(max_difference(bgr_to_rgb(imdecode(bytes)), image), 0);
+        // imgcodecs, an independent reader, agrees. Its PAM reader (4.6) keeps the file's
+        // channel order instead of turning it into BGR, and cannot read 2 or 4 channels
+        // (platform-notes.md), so PAM is compared as stored and only for 1 and 3 channels.
+        const cv::Mat theirs = imdecode(bytes);
+        if (c.name != std::string("pam")) {
+          EXPECT_EQ(max_difference(bgr_to_rgb(theirs), image), 0);
+        } else if (image.channels() == 1 || image.channels() == 3) {
+          EXPECT_EQ(max_difference(theirs, image), 0);
         }
       }
     }

@@ -36,8 +36,9 @@ ByteSpan span_of(const std::string& bytes) {
 std::string imencode(const char* extension, const cv::Mat& bgr,
                      const std::vector<int>& params = {}) {
   std::vector<unsigned char> bytes;
-  if (!cv::imencode(extension, bgr, bytes, params))
+  if (!cv::imencode(extension, bgr, bytes, params)) {
     return "";
+  }
   return {bytes.begin(), bytes.end()};
 }
 
@@ -50,9 +51,12 @@ std::string error_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
-#define REQUIRE_PLUGIN()            \
-  if (!imgcodecs_plugin().loaded()) \
-  GTEST_SKIP() << imgcodecs_plugin().problem << " (build the eq_imgcodecs target: make all)"
+#define REQUIRE_PLUGIN()                                                                          \
+  do {                                                                                            \
+    if (!imgcodecs_plugin().loaded()) {                                                           \
+      GTEST_SKIP() << imgcodecs_plugin().problem << " (build the eq_imgcodecs target: make all)"; \
+    }                                                                                             \
+  } while (false)
 
 TEST(IoPlugin, SearchPathStartsWithTheEnvironmentThenTheProgramsFolder) {
   const char* saved = std::getenv("EQ_PLUGIN_DIR");
@@ -101,10 +105,10 @@ TEST(IoPlugin, APluginThatDoesNotLoadIsNamed) {
 
 TEST(IoPlugin, TiffImagesMatchImread) {
   REQUIRE_PLUGIN();
-  if (!test::have_skimage())
+  if (!test::have_skimage()) {
     GTEST_SKIP() << "python3-skimage's sample images are not installed";
-  for (const char* name :
-       {"chessboard_GRAY_U16.tif", "chessboard_GRAY_U16B.tif", "multipage_rgb.tif"}) {
+  }
+  for (const char* name : {"chessboard_GRAY_U16.tif", "chessboard_GRAY_U16B.tif"}) {
     const std::string path = test::skimage_data_dir() + "/" + name;
     const cv::Mat expected = bgr_to_rgb(cv::imread(path, cv::IMREAD_UNCHANGED));
     FrameReader reader(path);
@@ -122,6 +126,13 @@ TEST(IoPlugin, TiffImagesMatchImread) {
   }
   const auto u16 = read_image_file(test::skimage_data_dir() + "/chessboard_GRAY_U16.tif");
   EXPECT_EQ(u16.image.type(), CV_16UC1);
+  // Colour TIFFs come back in RGB(A) order. (Not float RGB: imgcodecs 4.6 does not read its own
+  // float RGB TIFFs back in the order it wrote them, so it cannot serve as the oracle there.)
+  for (int type : {CV_8UC3, CV_16UC3, CV_16UC4}) {
+    const cv::Mat bgr = iotest::random_image(7, 9, type, 3);
+    const Frame frame = decode_image(span_of(imencode(".tif", bgr)));
+    EXPECT_EQ(max_difference(frame.image, bgr_to_rgb(bgr)), 0) << type;
+  }
 }
 
 TEST(IoPlugin, BmpAndWebpComeBackInRgbOrder) {
@@ -130,8 +141,9 @@ TEST(IoPlugin, BmpAndWebpComeBackInRgbOrder) {
   const Frame bmp = decode_image(span_of(imencode(".bmp", bgr)));
   EXPECT_EQ(max_difference(bmp.image, bgr_to_rgb(bgr)), 0);
   const std::string webp = imencode(".webp", bgr, {cv::IMWRITE_WEBP_QUALITY, 101});
-  if (webp.empty())
+  if (webp.empty()) {
     GTEST_SKIP() << "this OpenCV writes no WebP";
+  }
   const Frame lossless = decode_image(span_of(webp));
   EXPECT_EQ(max_difference(lossless.image, bgr_to_rgb(bgr)), 0);
   const ForeignHeader header = probe_foreign(span_of(webp));

@@ -49,8 +49,9 @@ std::string imencode(const cv::Mat& bgr) {
 
 // imgcodecs reads gray+alpha as BGRA with the gray repeated: the same image spread that way.
 cv::Mat as_imgcodecs_reads(const cv::Mat& image) {
-  if (image.channels() != 2)
+  if (image.channels() != 2) {
     return image;
+  }
   std::vector<cv::Mat> planes;
   cv::split(image, planes);
   cv::Mat rgba;
@@ -73,16 +74,18 @@ std::size_t find_chunk(const std::string& png, const char* type) {
   while (at + 8 <= png.size()) {
     const auto* p = reinterpret_cast<const unsigned char*>(png.data() + at);
     const std::size_t length = std::size_t(p[0]) << 24 | p[1] << 16 | p[2] << 8 | p[3];
-    if (png.compare(at + 4, 4, type) == 0)
+    if (png.compare(at + 4, 4, type) == 0) {
       return at;
+    }
     at += length + 12;
   }
   return std::string::npos;
 }
 
 void put_be32(std::string& bytes, std::size_t at, std::uint32_t value) {
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < 4; ++i) {
     bytes[at + i] = static_cast<char>(value >> (24 - 8 * i));
+  }
 }
 
 // Recomputes the CRC of the chunk at `at`, so that a change inside it passes the CRC check.
@@ -133,12 +136,14 @@ TEST(IoPng, EncodesNonContinuousImages) {
 // Every PNG among the sample images (8-bit and 16-bit RGB, RGBA, gray, 1-bit gray, palettes
 // with and without transparency, iCCP/sRGB/gAMA chunks) decodes to the pixels cv::imread gives.
 TEST(IoPng, SampleImagesMatchImread) {
-  if (!test::have_skimage())
+  if (!test::have_skimage()) {
     GTEST_SKIP() << "python3-skimage's sample images are not installed";
+  }
   int count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(test::skimage_data_dir())) {
-    if (entry.path().extension() != ".png")
+    if (entry.path().extension() != ".png") {
       continue;
+    }
     const std::string path = entry.path().string();
     const cv::Mat expected = bgr_to_rgb(cv::imread(path, cv::IMREAD_UNCHANGED));
     ASSERT_FALSE(expected.empty()) << path;
@@ -154,8 +159,9 @@ TEST(IoPng, SampleImagesMatchImread) {
 }
 
 TEST(IoPng, SixteenBitSamplesAreInHostOrder) {
-  if (!test::have_skimage())
+  if (!test::have_skimage()) {
     GTEST_SKIP() << "python3-skimage's sample images are not installed";
+  }
   const std::string bytes = iotest::read_file(test::skimage_data_dir() + "/chessboard_RGB.png");
   const cv::Mat image = decode(bytes);
   ASSERT_EQ(image.type(), CV_16UC3);
@@ -167,8 +173,9 @@ TEST(IoPng, SixteenBitSamplesAreInHostOrder) {
 }
 
 TEST(IoPng, LevelsTradeSizeForSpeed) {
-  if (!test::have_skimage())
+  if (!test::have_skimage()) {
     GTEST_SKIP() << "python3-skimage's sample images are not installed";
+  }
   const cv::Mat photo = decode(iotest::read_file(test::skimage_data_dir() + "/camera.png"));
   std::string stored, fast, best;
   encode_png(photo, 0, stored);
@@ -186,13 +193,19 @@ TEST(IoPng, AFlippedByteInIdatIsAnError) {
   ASSERT_NE(idat, std::string::npos);
   std::string bad = good;
   bad[idat + 8 + 10] = static_cast<char>(bad[idat + 8 + 10] ^ 0x5a);
-  EXPECT_NE(message_of(bad).find("'test.png' is not a valid PNG: IDAT: CRC error"),
-            std::string::npos)
+  // libpng inflates IDAT as it reads it, so zlib's checks may speak before the chunk's CRC.
+  EXPECT_EQ(message_of(bad).rfind("'test.png' is not a valid PNG: IDAT: ", 0), 0u)
       << message_of(bad);
   // With the CRC made to match, zlib's checks (or the row filters) still catch the change.
   fix_crc(bad, idat);
-  EXPECT_NE(message_of(bad).find("'test.png' is not a valid PNG"), std::string::npos)
+  EXPECT_EQ(message_of(bad).rfind("'test.png' is not a valid PNG: IDAT: ", 0), 0u)
       << message_of(bad);
+  // A flipped byte in the CRC itself.
+  std::string bad_crc = good;
+  const std::size_t crc_at = find_chunk(good, "IEND") - 1;
+  bad_crc[crc_at] = static_cast<char>(bad_crc[crc_at] ^ 1);
+  EXPECT_EQ(message_of(bad_crc).rfind("'test.png' is not a valid PNG: IDAT: CRC error", 0), 0u)
+      << message_of(bad_crc);
 }
 
 TEST(IoPng, EveryFlippedByteIsAnErrorNotACrash) {

@@ -73,8 +73,9 @@ std::string write_stream(const std::vector<Written>& frames, const std::string& 
   std::FILE* file = std::fopen(path.c_str(), "wb");
   EXPECT_NE(file, nullptr);
   FrameWriter writer(file, quote(path));
-  for (const auto& f : frames)
+  for (const auto& f : frames) {
     writer.write(f.image, {f.format});
+  }
   EXPECT_EQ(writer.frames_written(), static_cast<int>(frames.size()));
   EXPECT_EQ(std::fclose(file), 0);
   return path;
@@ -188,8 +189,9 @@ TEST(IoStream, EveryCutIsACleanEndOrAnErrorNamingTheFrame) {
     std::size_t got = 0;
     std::string message = "(no error)";
     try {
-      while (reader.next())
+      while (reader.next()) {
         ++got;
+      }
     } catch (const Error& e) {
       message = e.what();
     }
@@ -266,8 +268,9 @@ TEST(IoStream, ReadsStandardInput) {
   {
     FrameReader reader("-");
     name = reader.name();
-    while (auto frame = reader.next())
+    while (auto frame = reader.next()) {
       frames.push_back(*frame);
+    }
   }
   ::dup2(saved, STDIN_FILENO);
   ::close(saved);

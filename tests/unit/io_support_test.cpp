@@ -50,10 +50,12 @@ cv::Mat random_image(int rows, int cols, int type, unsigned seed) {
 }
 
 double max_difference(const cv::Mat& a, const cv::Mat& b) {
-  if (a.size() != b.size() || a.type() != b.type())
+  if (a.size() != b.size() || a.type() != b.type()) {
     return std::numeric_limits<double>::infinity();
-  if (a.empty())
+  }
+  if (a.empty()) {
     return 0;
+  }
   return cv::norm(a, b, cv::NORM_INF);
 }
 
@@ -71,8 +73,9 @@ cv::Mat bgr_to_rgb(const cv::Mat& image) {
 
 std::string temp_dir() {
   std::string pattern = ::testing::TempDir() + "eq_io_test.XXXXXX";
-  if (::mkdtemp(pattern.data()) == nullptr)
+  if (::mkdtemp(pattern.data()) == nullptr) {
     throw std::runtime_error("mkdtemp failed");
+  }
   folders().paths.push_back(pattern);
   return pattern;
 }
@@ -80,14 +83,16 @@ std::string temp_dir() {
 void write_file(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (!out)
+  if (!out) {
     throw std::runtime_error("cannot write " + path);
+  }
 }
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in)
+  if (!in) {
     throw std::runtime_error("cannot read " + path);
+  }
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
@@ -99,8 +104,9 @@ std::uint32_t crc32(const unsigned char* data, std::size_t size) {
   std::uint32_t crc = 0xffffffffu;
   for (std::size_t i = 0; i < size; ++i) {
     crc ^= data[i];
-    for (int k = 0; k < 8; ++k)
+    for (int k = 0; k < 8; ++k) {
       crc = crc & 1 ? 0xedb88320u ^ (crc >> 1) : crc >> 1;
+    }
   }
   return crc ^ 0xffffffffu;
 }

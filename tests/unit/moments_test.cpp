@@ -197,7 +197,7 @@ TEST(Moments, DarkImagesScoreZero) {
 }
 
 // Float quantization depends on the image's largest magnitude only, which every element
-// shares, so a float copy scores like the 8-bit image to ~2^-24 and keeps exact permutation.
+// shares, so a float copy scores like the 8-bit image to ~2^-24 (exact elements).
 TEST(Moments, FloatScoresTrackIntegerScores) {
   const cv::Mat rgb = test::have_skimage() ? test::photo_sized("coffee.png", {40, 30})
                                            : test::random_image({40, 30}, CV_8UC3, 2);
@@ -205,7 +205,11 @@ TEST(Moments, FloatScoresTrackIntegerScores) {
     const OrbitSpec spec = test::make_spec(group);
     const auto a = MomentsScorer().score(Orbit(rgb, spec));
     const auto b = MomentsScorer().score(Orbit(test::to_f32(rgb), spec));
-    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-6) << group << " " << i;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      // Exact elements: quantization only. Interpolated ones: 8-bit rounding of the warp, too.
+      const double tolerance = spec.group.quarter_turn(int(i)) ? 1e-6 : 1e-4;
+      EXPECT_NEAR(a[i], b[i], tolerance) << group << " " << i;
+    }
   }
 }
 

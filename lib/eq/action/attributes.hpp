@@ -25,6 +25,8 @@ class Attributes {
   const std::string& where() const { return m_where; }
   bool has(const std::string& key) const;
 
+  // The value as it is, for attributes of any shape (a calibration matrix); null when absent.
+  const Json* find(const std::string& key);
   // A string; none when the key is absent.
   std::optional<std::string> text(const std::string& key);
   // One of a closed set of names; `fallback` when the key is absent.

@@ -11,7 +11,9 @@
 namespace eq::action {
 namespace {
 
-bool blank(const std::string& text) { return text.find_first_not_of(" \t\r\n") == std::string::npos; }
+bool blank(const std::string& text) {
+  return text.find_first_not_of(" \t\r\n") == std::string::npos;
+}
 
 }  // namespace
 
@@ -22,7 +24,9 @@ DocumentReader::DocumentReader(const std::string& path, const std::string& what)
     m_name = prefix + (what.empty() ? "standard input" : "on standard input");
   } else {
     m_file = std::make_unique<std::ifstream>(path, std::ios::binary);
-    if (!*m_file) throw Error("cannot open " + prefix + quote(path) + ": " + std::strerror(errno));
+    if (!*m_file) {
+      throw Error("cannot open " + prefix + quote(path) + ": " + std::strerror(errno));
+    }
     m_in = m_file.get();
     m_name = prefix + quote(path);
   }
@@ -38,14 +42,20 @@ std::optional<std::string> DocumentReader::next_line() {
       throw Error(m_name + " line " + std::to_string(m_line) + " is longer than " +
                   std::to_string(kMaxBytes) + " bytes");
     }
-    if (!blank(text)) return text;
+    if (!blank(text)) {
+      return text;
+    }
   }
-  if (m_in->bad()) throw Error("reading " + m_name + " failed: " + std::strerror(errno));
+  if (m_in->bad()) {
+    throw Error("reading " + m_name + " failed: " + std::strerror(errno));
+  }
   return std::nullopt;
 }
 
 std::optional<Json> DocumentReader::next() {
-  if (m_mode == Mode::done) return std::nullopt;
+  if (m_mode == Mode::done) {
+    return std::nullopt;
+  }
   std::optional<std::string> text = next_line();
   if (!text) {
     m_mode = Mode::done;
@@ -62,20 +72,23 @@ std::optional<Json> DocumentReader::next() {
   }
   m_mode = Mode::document;
   std::string rest(std::istreambuf_iterator<char>(*m_in), {});
-  if (m_in->bad()) throw Error("reading " + m_name + " failed: " + std::strerror(errno));
+  if (m_in->bad()) {
+    throw Error("reading " + m_name + " failed: " + std::strerror(errno));
+  }
   if (text->size() + rest.size() > kMaxBytes) {
     throw Error(m_name + " is longer than " + std::to_string(kMaxBytes) + " bytes");
   }
   // Blank lines in front keep the parser's line numbers those of the input.
-  Json document =
-      parse_document(std::string(static_cast<std::size_t>(m_line - 1), '\n') + *text + "\n" + rest,
-                     m_name);
+  Json document = parse_document(
+      std::string(static_cast<std::size_t>(m_line - 1), '\n') + *text + "\n" + rest, m_name);
   m_mode = Mode::done;
   return document;
 }
 
 std::string DocumentReader::where() const {
-  if (m_mode == Mode::lines) return m_name + " line " + std::to_string(m_document_line);
+  if (m_mode == Mode::lines) {
+    return m_name + " line " + std::to_string(m_document_line);
+  }
   return m_name;
 }
 

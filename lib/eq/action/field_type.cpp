@@ -22,16 +22,22 @@ const std::vector<FieldTypeInfo>& field_types() {
 
 std::vector<std::string> field_type_names() {
   std::vector<std::string> names;
-  for (const auto& type : field_types()) names.push_back(type.name);
+  for (const auto& type : field_types()) {
+    names.push_back(type.name);
+  }
   return names;
 }
 
 const FieldTypeInfo& find_field_type(const std::string& name, const std::string& where) {
   for (const auto& type : field_types()) {
-    if (type.name == name) return type;
+    if (type.name == name) {
+      return type;
+    }
   }
   std::string list;
-  for (const auto& known : field_type_names()) list += (list.empty() ? "" : ", ") + known;
+  for (const auto& known : field_type_names()) {
+    list += (list.empty() ? "" : ", ") + known;
+  }
   throw Error(where + ": unknown field type " + quote(name) +
               did_you_mean(name, field_type_names()) + "; the types are " + list);
 }
@@ -43,12 +49,16 @@ std::vector<double> read_numbers(const Json& value, std::size_t count, const std
     numbers.push_back(value.get<double>());
   } else if (count > 1 && value.is_array() && value.size() == count) {
     for (const auto& v : value) {
-      if (!v.is_number()) break;
+      if (!v.is_number()) {
+        break;
+      }
       numbers.push_back(v.get<double>());
     }
   }
   bool finite = numbers.size() == count;
-  for (double v : numbers) finite = finite && std::isfinite(v);
+  for (double v : numbers) {
+    finite = finite && std::isfinite(v);
+  }
   if (!finite) {
     std::string hint;
     if (value.is_array() && value.size() > count) {
@@ -59,6 +69,8 @@ std::vector<double> read_numbers(const Json& value, std::size_t count, const std
   return numbers;
 }
 
-Json float_json(double value) { return Json(value + 0.0); }
+Json float_json(double value) {
+  return Json(value + 0.0);
+}
 
 }  // namespace eq::action

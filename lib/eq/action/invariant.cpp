@@ -15,21 +15,27 @@ class Invariant : public FieldType {
   }
 
   double distance(const Json& a, const Json& b, const std::string&) const override {
-    if (a == b) return 0.0;
-    if (a.is_number() && b.is_number()) return std::abs(a.get<double>() - b.get<double>());
+    if (a == b) {
+      return 0.0;
+    }
+    if (a.is_number() && b.is_number()) {
+      return std::abs(a.get<double>() - b.get<double>());
+    }
     return 1.0;
   }
 
   void describe(Json&) const override {}
 };
 
-std::shared_ptr<const FieldType> parse(Attributes&) { return std::make_shared<Invariant>(); }
+std::shared_ptr<const FieldType> parse(Attributes&) {
+  return std::make_shared<Invariant>();
+}
 
 }  // namespace
 
 FieldTypeInfo invariant_type() {
-  return {"invariant", "a value the rotation does not change (a gripper, a relative yaw)", {},
-          parse};
+  return {
+      "invariant", "a value the rotation does not change (a gripper, a relative yaw)", {}, parse};
 }
 
 }  // namespace eq::action

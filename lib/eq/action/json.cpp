@@ -7,7 +7,9 @@ namespace eq::action {
 std::string show(const Json& value) {
   constexpr std::size_t kLongest = 60;
   std::string text = dump_line(value);
-  if (text.size() > kLongest) text = text.substr(0, kLongest - 3) + "...";
+  if (text.size() > kLongest) {
+    text = text.substr(0, kLongest - 3) + "...";
+  }
   return text;
 }
 
@@ -17,8 +19,8 @@ Json parse_document(const std::string& text, const std::string& source) {
   } catch (const Json::parse_error& e) {
     const std::string what = e.what();
     const auto pos = what.find("parse error");
-    throw Error(source + " is not valid JSON: " +
-                (pos == std::string::npos ? what : what.substr(pos)));
+    throw Error(source +
+                " is not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
   }
 }
 

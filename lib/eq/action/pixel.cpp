@@ -45,15 +45,18 @@ std::shared_ptr<const FieldType> parse(Attributes& attributes) {
 }  // namespace
 
 FieldTypeInfo pixel_point_type() {
-  return {"pixel_point", "a pixel [x, y] (or [row, col] with order=yx), mapped as a point",
-          {"order"}, parse<true>};
+  return {"pixel_point",
+          "a pixel [x, y] (or [row, col] with order=yx), mapped as a point",
+          {"order"},
+          parse<true>};
 }
 
 FieldTypeInfo pixel_vector_type() {
   return {"pixel_vector",
           "a pixel displacement [dx, dy] (or [drow, dcol] with order=yx), turned without the "
           "shift",
-          {"order"}, parse<false>};
+          {"order"},
+          parse<false>};
 }
 
 }  // namespace eq::action

@@ -16,7 +16,9 @@ bool is_whole_multiple(double ratio) {
   return ratio >= 1.0 - kSnap && std::abs(ratio - std::round(ratio)) < kSnap * ratio;
 }
 
-std::string number_text(double v) { return show(Json(v)); }
+std::string number_text(double v) {
+  return show(Json(v));
+}
 
 class PlanarAngle : public FieldType {
  public:
@@ -41,7 +43,9 @@ class PlanarAngle : public FieldType {
       }
     } else {
       double c = std::remainder(h + angle / kPi * h, 2.0 * h);
-      if (std::abs(std::abs(c) - h) < kSnap * h) c = h;
+      if (std::abs(std::abs(c) - h) < kSnap * h) {
+        c = h;
+      }
       mapped = c - t;
     }
     return float_json(wrapped(sense * mapped));
@@ -55,7 +59,9 @@ class PlanarAngle : public FieldType {
     field["units"] = m_degrees ? "deg" : "rad";
     field["sense"] = m_clockwise ? "cw" : "ccw";
     field["period"] = m_period;
-    if (m_wrap) field["wrap"] = Json::array({m_wrap->first, m_wrap->second});
+    if (m_wrap) {
+      field["wrap"] = Json::array({m_wrap->first, m_wrap->second});
+    }
   }
 
  private:
@@ -66,10 +72,14 @@ class PlanarAngle : public FieldType {
   }
 
   double wrapped(double v) const {
-    if (!m_wrap) return v;
+    if (!m_wrap) {
+      return v;
+    }
     const auto [lo, hi] = *m_wrap;
     double r = std::fmod(v - lo, hi - lo);
-    if (r < 0) r += hi - lo;
+    if (r < 0) {
+      r += hi - lo;
+    }
     const double out = lo + r;
     return out >= hi ? lo : out;
   }
@@ -92,8 +102,8 @@ std::shared_ptr<const FieldType> parse(Attributes& attributes) {
   }
   const auto wrap = attributes.interval("wrap");
   if (wrap && !is_whole_multiple((wrap->second - wrap->first) / period)) {
-    attributes.bad("wrap", "[lo, hi] with hi - lo a multiple of the period " +
-                               number_text(period));
+    attributes.bad("wrap", "[lo, hi] with hi - lo a multiple of the period " + number_text(period) +
+                               (degrees ? "" : " (pi is 3.141592653589793)"));
   }
   return std::make_shared<PlanarAngle>(degrees, clockwise, period, wrap);
 }

@@ -21,10 +21,14 @@ std::string escape(const std::string& token) {
 
 // The array index a token names, or -1: decimal digits without leading zeros.
 long long array_index(const std::string& token) {
-  if (token.empty() || token.size() > 15 || (token.size() > 1 && token[0] == '0')) return -1;
+  if (token.empty() || token.size() > 15 || (token.size() > 1 && token[0] == '0')) {
+    return -1;
+  }
   long long index = 0;
   for (char c : token) {
-    if (c < '0' || c > '9') return -1;
+    if (c < '0' || c > '9') {
+      return -1;
+    }
     index = index * 10 + (c - '0');
   }
   return index;
@@ -35,7 +39,9 @@ std::string describe_container(const Json& value) {
     return "an array of " + std::to_string(value.size()) +
            (value.size() == 1 ? " element" : " elements");
   }
-  if (value.is_object()) return "an object";
+  if (value.is_object()) {
+    return "an object";
+  }
   return show(value);
 }
 
@@ -67,12 +73,16 @@ struct Walk {
     const std::string& token = tokens[done].text;
     if (value.is_object()) {
       auto it = value.find(token);
-      if (it == value.end()) missing(here, done, value);
+      if (it == value.end()) {
+        missing(here, done, value);
+      }
       return *it;
     }
     if (value.is_array()) {
       const long long index = array_index(token);
-      if (index < 0 || index >= static_cast<long long>(value.size())) missing(here, done, value);
+      if (index < 0 || index >= static_cast<long long>(value.size())) {
+        missing(here, done, value);
+      }
       return value[static_cast<std::size_t>(index)];
     }
     missing(here, done, value);
@@ -103,7 +113,9 @@ struct Walk {
 template <typename J>
 J& get_in(J& document, const std::vector<Pointer::Token>& tokens, const std::string& what) {
   for (const auto& token : tokens) {
-    if (token.wildcard) throw Error("a pointer with '*' names many values; expand it first");
+    if (token.wildcard) {
+      throw Error("a pointer with '*' names many values; expand it first");
+    }
   }
   const Walk walk{tokens, what};
   Pointer here;
@@ -119,7 +131,9 @@ J& get_in(J& document, const std::vector<Pointer::Token>& tokens, const std::str
 
 Pointer Pointer::parse(const std::string& text) {
   Pointer pointer;
-  if (text.empty()) return pointer;
+  if (text.empty()) {
+    return pointer;
+  }
   if (text[0] != '/') {
     throw Error("the pointer " + quote(text) + " must start with '/' (did you mean " +
                 quote("/" + text) + "?)");
@@ -145,14 +159,18 @@ Pointer Pointer::parse(const std::string& text) {
 
 bool Pointer::has_wildcard() const {
   for (const auto& token : m_tokens) {
-    if (token.wildcard) return true;
+    if (token.wildcard) {
+      return true;
+    }
   }
   return false;
 }
 
 std::string Pointer::to_string() const {
   std::string text;
-  for (const auto& token : m_tokens) text += "/" + (token.wildcard ? "*" : escape(token.text));
+  for (const auto& token : m_tokens) {
+    text += "/" + (token.wildcard ? "*" : escape(token.text));
+  }
   return text;
 }
 

@@ -27,14 +27,18 @@ Schema::Field parse_field(const Json& description, const std::string& where) {
   Attributes attributes(description, where);
   Schema::Field field;
   const auto path = attributes.text("path");
-  if (!path) throw Error(where + " has no \"path\"");
+  if (!path) {
+    throw Error(where + " has no \"path\"");
+  }
   try {
     field.pointer = Pointer::parse(*path);
   } catch (const Error& e) {
     throw Error(where + ": " + e.what());
   }
   const auto type = attributes.text("type");
-  if (!type) throw Error(where + " has no \"type\"");
+  if (!type) {
+    throw Error(where + " has no \"type\"");
+  }
   const FieldTypeInfo& info = find_field_type(*type, where);
   field.type = info.name;
   if (const auto range = attributes.index_range("slice")) {
@@ -43,8 +47,8 @@ Schema::Field parse_field(const Json& description, const std::string& where) {
   field.behaviour = info.parse(attributes);
   const auto components = static_cast<std::size_t>(field.behaviour->components());
   if (field.slice && components > 0 && field.slice->end - field.slice->begin != components) {
-    attributes.bad("slice", "[begin, begin + " + std::to_string(components) + "] (a " +
-                                info.name + " has " + std::to_string(components) +
+    attributes.bad("slice", "[begin, begin + " + std::to_string(components) + "] (a " + info.name +
+                                " has " + std::to_string(components) +
                                 (components == 1 ? " component)" : " components)"));
   }
   std::vector<std::string> known = {"path", "type", "slice"};
@@ -55,15 +59,21 @@ Schema::Field parse_field(const Json& description, const std::string& where) {
 
 // The value a field maps at one concrete place: the whole slot, or the slice's components.
 Json read_value(const Json& slot, const Schema::Field& field, const Pointer& at) {
-  if (!field.slice) return slot;
+  if (!field.slice) {
+    return slot;
+  }
   const Slice& s = *field.slice;
   if (!slot.is_array() || slot.size() < s.end) {
     throw Error(at.to_string() + " must be an array of at least " + std::to_string(s.end) +
                 " components (\"slice\": " + slice_text(s) + "), not " + show(slot));
   }
-  if (s.end - s.begin == 1) return slot[s.begin];
+  if (s.end - s.begin == 1) {
+    return slot[s.begin];
+  }
   Json value = Json::array();
-  for (std::size_t i = s.begin; i < s.end; ++i) value.push_back(slot[i]);
+  for (std::size_t i = s.begin; i < s.end; ++i) {
+    value.push_back(slot[i]);
+  }
   return value;
 }
 
@@ -123,7 +133,9 @@ class Claims {
 
 std::string Schema::Field::label(const Pointer& concrete) const {
   std::string text = concrete.to_string();
-  if (slice) text += "[" + std::to_string(slice->begin) + ":" + std::to_string(slice->end) + "]";
+  if (slice) {
+    text += "[" + std::to_string(slice->begin) + ":" + std::to_string(slice->end) + "]";
+  }
   return text.empty() ? "the action" : text;
 }
 
@@ -141,7 +153,9 @@ Schema Schema::from_json(const Json& schema, const std::string& source) {
     }
   }
   auto fields = schema.find("fields");
-  if (fields == schema.end()) throw Error(source + " has no \"fields\"");
+  if (fields == schema.end()) {
+    throw Error(source + " has no \"fields\"");
+  }
   if (!fields->is_array()) {
     throw Error(source + "'s \"fields\" must be an array, not " + show(*fields));
   }
@@ -151,9 +165,11 @@ Schema Schema::from_json(const Json& schema, const std::string& source) {
     std::string where = source + " field " + std::to_string(i + 1);
     if (description.is_object() && description.contains("path") &&
         description["path"].is_string()) {
-      where += " (" + (description["path"].get<std::string>().empty()
-                           ? std::string("\"\"")
-                           : description["path"].get<std::string>()) + ")";
+      where += " (" +
+               (description["path"].get<std::string>().empty()
+                    ? std::string("\"\"")
+                    : description["path"].get<std::string>()) +
+               ")";
     }
     out.m_fields.push_back(parse_field(description, where));
   }
@@ -170,7 +186,9 @@ Schema Schema::from_argument(const std::string& argument) {
     throw Error("cannot open the schema " + quote(argument) + ": " + std::strerror(errno));
   }
   const std::string text(std::istreambuf_iterator<char>(in), {});
-  if (in.bad()) throw Error("reading the schema " + quote(argument) + " failed");
+  if (in.bad()) {
+    throw Error("reading the schema " + quote(argument) + " failed");
+  }
   const std::string source = "the schema " + quote(argument);
   return from_json(parse_document(text, source), source);
 }
@@ -178,7 +196,8 @@ Schema Schema::from_argument(const std::string& argument) {
 Schema Schema::from_shorthands(const std::vector<std::string>& shorthands) {
   Schema out;
   for (const auto& shorthand : shorthands) {
-    out.m_fields.push_back(parse_field(parse_shorthand(shorthand), "the field " + quote(shorthand)));
+    out.m_fields.push_back(
+        parse_field(parse_shorthand(shorthand), "the field " + quote(shorthand)));
   }
   return out;
 }
@@ -211,8 +230,8 @@ std::vector<FieldDistance> Schema::compare(const Json& a, const Json& b) const {
       const std::string label = field.label(at);
       const Json va = read_value(at.get(a, "the first action"), field, at);
       const Json vb = read_value(at.get(b, "the second action"), field, at);
-      out.push_back({label, field.type, field.behaviour->unit(),
-                     field.behaviour->distance(va, vb, label)});
+      out.push_back(
+          {label, field.type, field.behaviour->unit(), field.behaviour->distance(va, vb, label)});
     }
     if (in_b.size() != in_a.size()) {
       for (const Pointer& at : in_b) {
@@ -229,7 +248,9 @@ Json Schema::to_json() const {
     Json description = Json::object();
     description["path"] = field.pointer.to_string();
     description["type"] = field.type;
-    if (field.slice) description["slice"] = Json::array({field.slice->begin, field.slice->end});
+    if (field.slice) {
+      description["slice"] = Json::array({field.slice->begin, field.slice->end});
+    }
     field.behaviour->describe(description);
     fields.push_back(description);
   }

@@ -45,7 +45,9 @@ Json parse_shorthand(const std::string& shorthand) {
     throw Error(where + " must be POINTER=TYPE[,key=value...], e.g. /pick=pixel_point");
   }
   const std::vector<std::string> items = split_items(shorthand.substr(equals + 1));
-  if (items[0].empty()) throw Error(where + " has no type after '='");
+  if (items[0].empty()) {
+    throw Error(where + " has no type after '='");
+  }
   Json field = Json::object();
   field["path"] = shorthand.substr(0, equals);
   field["type"] = items[0];
@@ -56,7 +58,9 @@ Json parse_shorthand(const std::string& shorthand) {
     }
     const std::string key = items[i].substr(0, eq);
     const std::string text = items[i].substr(eq + 1);
-    if (field.contains(key)) throw Error(where + " gives \"" + key + "\" twice");
+    if (field.contains(key)) {
+      throw Error(where + " gives \"" + key + "\" twice");
+    }
     Json value = Json::parse(text, nullptr, false);
     field[key] = value.is_discarded() ? Json(text) : value;
   }

@@ -17,13 +17,17 @@ TransformList TransformList::read(const std::string& path) {
       throw Error(reader.where() + ": " + e.what());
     }
   }
-  if (list.m_records.empty()) throw Error(list.m_name + " holds no transform record");
+  if (list.m_records.empty()) {
+    throw Error(list.m_name + " holds no transform record");
+  }
   return list;
 }
 
 const TransformRecord& TransformList::for_action(std::size_t index,
                                                  const std::string& where) const {
-  if (m_records.size() == 1) return m_records.front();
+  if (m_records.size() == 1) {
+    return m_records.front();
+  }
   if (index >= m_records.size()) {
     throw Error(where + " has no transform record: " + m_name + " holds " +
                 std::to_string(m_records.size()) + " records, one per action");

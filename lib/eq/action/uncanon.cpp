@@ -23,9 +23,13 @@ void write_line(const Json& action, std::FILE* out) {
 
 void uncanon(const UncanonOptions& options, std::FILE* out) {
   Schema schema;
-  if (!options.schema.empty()) schema = Schema::from_argument(options.schema);
+  if (!options.schema.empty()) {
+    schema = Schema::from_argument(options.schema);
+  }
   schema.append(Schema::from_shorthands(options.fields));
-  if (schema.empty()) throw UsageError("no fields to map: give -s SCHEMA or -f POINTER=TYPE");
+  if (schema.empty()) {
+    throw UsageError("no fields to map: give -s SCHEMA or -f POINTER=TYPE");
+  }
   if (options.transform == "-" && options.input == "-") {
     throw UsageError("the transform and the actions cannot both come from standard input");
   }
@@ -34,7 +38,9 @@ void uncanon(const UncanonOptions& options, std::FILE* out) {
   DocumentReader actions(options.input, "");
   for (std::size_t n = 0;; ++n) {
     std::optional<Json> action = actions.next();
-    if (!action) break;
+    if (!action) {
+      break;
+    }
     const TransformRecord& record = transforms.for_action(n, actions.where());
     const Affine2& map = options.inverse ? record.to_canonical : record.from_canonical;
     try {

@@ -51,8 +51,10 @@ void CommandLine::add_to(CLI::App& app) {
       ->capture_default_str();
   m_policy->add_option("-s,--schema", m_schema, "action schema: a file or inline JSON")
       ->type_name("SCHEMA");
+  // One value per -f, so that the images after it are not taken for fields.
   m_policy->add_option("-f,--field", m_fields, "a schema field POINTER=TYPE[,key=value...]")
-      ->type_name("SPEC");
+      ->type_name("SPEC")
+      ->allow_extra_args(false);
   m_policy->add_flag("--raw", m_raw, "check the policy itself, without canonicalization");
   m_pixel_option = m_policy->add_option(
       "--tolerance", m_pixel_tolerance,

@@ -12,28 +12,32 @@
 namespace eq::io {
 
 unsigned char* ByteBuffer::grow(std::size_t count) {
-  if (count > m_capacity - m_size)
+  if (count > m_capacity - m_size) {
     reserve(std::max(m_size + count, 2 * m_capacity));
+  }
   unsigned char* start = m_data.get() + m_size;
   m_size += count;
   return start;
 }
 
 void ByteBuffer::reserve(std::size_t capacity) {
-  if (capacity <= m_capacity)
+  if (capacity <= m_capacity) {
     return;
+  }
   capacity = std::max<std::size_t>(capacity, 4096);
   auto data = std::make_unique_for_overwrite<unsigned char[]>(capacity);
-  if (m_size > 0)
+  if (m_size > 0) {
     std::memcpy(data.get(), m_data.get(), m_size);
+  }
   m_data = std::move(data);
   m_capacity = capacity;
 }
 
 std::size_t MemorySource::read(unsigned char* target, std::size_t count) {
   const std::size_t n = std::min(count, m_bytes.size() - m_position);
-  if (n > 0)
+  if (n > 0) {
     std::memcpy(target, m_bytes.data() + m_position, n);
+  }
   m_position += n;
   return n;
 }
@@ -45,44 +49,52 @@ ByteInput::ByteInput(int fd, bool owns_fd, std::string name)
       m_buffer(std::make_unique_for_overwrite<unsigned char[]>(kBufferBytes)) {}
 
 std::unique_ptr<ByteInput> ByteInput::open(const std::string& path) {
-  if (path == "-")
+  if (path == "-") {
     return std::make_unique<ByteInput>(STDIN_FILENO, false, "standard input");
+  }
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0)
+  if (fd < 0) {
     throw Error("cannot open " + quote(path) + ": " + std::strerror(errno));
+  }
   return std::make_unique<ByteInput>(fd, true, quote(path));
 }
 
 ByteInput::~ByteInput() {
-  if (m_owns_fd)
+  if (m_owns_fd) {
     ::close(m_fd);
+  }
 }
 
 std::size_t ByteInput::read_some(unsigned char* target, std::size_t count) {
-  if (m_at_end)
+  if (m_at_end) {
     return 0;
+  }
   for (;;) {
     const ssize_t n = ::read(m_fd, target, count);
-    if (n > 0)
+    if (n > 0) {
       return static_cast<std::size_t>(n);
+    }
     if (n == 0) {
       m_at_end = true;
       return 0;
     }
-    if (errno != EINTR)
+    if (errno != EINTR) {
       throw Error("reading " + m_name + " failed: " + std::strerror(errno));
+    }
   }
 }
 
 bool ByteInput::refill() {
-  if (m_begin == m_end)
+  if (m_begin == m_end) {
     m_begin = m_end = 0;
+  }
   if (m_end == m_capacity) {
     std::memmove(m_buffer.get(), m_buffer.get() + m_begin, m_end - m_begin);
     m_end -= m_begin;
     m_begin = 0;
-    if (m_end == m_capacity)
+    if (m_end == m_capacity) {
       return true;
+    }
   }
   const std::size_t n = read_some(m_buffer.get() + m_end, m_capacity - m_end);
   m_end += n;
@@ -110,20 +122,23 @@ std::size_t ByteInput::want(std::size_t count) {
 
 std::size_t ByteInput::read(unsigned char* target, std::size_t count) {
   std::size_t done = std::min(count, available());
-  if (done > 0)
+  if (done > 0) {
     std::memcpy(target, data(), done);
+  }
   m_begin += done;
   while (done < count) {
     const std::size_t rest = count - done;
     if (rest >= m_capacity / 2) {
       const std::size_t n = read_some(target + done, rest);
-      if (n == 0)
+      if (n == 0) {
         break;
+      }
       done += n;
       continue;
     }
-    if (!refill())
+    if (!refill()) {
       break;
+    }
     const std::size_t n = std::min(rest, available());
     std::memcpy(target + done, data(), n);
     m_begin += n;
@@ -139,16 +154,18 @@ void ByteInput::read_to_end(ByteBuffer& out, std::uint64_t max_bytes, const std:
     }
   };
   check(out.size() + available());
-  if (available() > 0)
+  if (available() > 0) {
     std::memcpy(out.grow(available()), data(), available());
+  }
   m_begin = m_end = 0;
   for (;;) {
     const std::size_t room = kBufferBytes;
     unsigned char* target = out.grow(room);
     const std::size_t n = read_some(target, room);
     out.truncate(out.size() - room + n);
-    if (n == 0)
+    if (n == 0) {
       return;
+    }
     check(out.size());
   }
 }
@@ -157,8 +174,9 @@ std::string hex_bytes(ByteSpan bytes, std::size_t count) {
   static constexpr char kDigits[] = "0123456789abcdef";
   std::string text;
   for (std::size_t i = 0; i < std::min(count, bytes.size()); ++i) {
-    if (i > 0)
+    if (i > 0) {
       text += ' ';
+    }
     text += kDigits[bytes[i] >> 4];
     text += kDigits[bytes[i] & 15];
   }

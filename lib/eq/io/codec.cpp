@@ -20,30 +20,36 @@ void probe_tiff(ByteSpan b, ForeignHeader& header) {
   const bool little = b[0] == 'I';
   const auto u16 = [&](std::size_t at) { return little ? load_le16(&b[at]) : load_be16(&b[at]); };
   const auto u32 = [&](std::size_t at) { return little ? load_le32(&b[at]) : load_be32(&b[at]); };
-  if (b.size() < 8)
+  if (b.size() < 8) {
     return;
+  }
   const std::uint64_t ifd = u32(4);
-  if (ifd + 2 > b.size())
+  if (ifd + 2 > b.size()) {
     return;
+  }
   const unsigned entries = u16(ifd);
   for (unsigned i = 0; i < entries; ++i) {
     const std::uint64_t at = ifd + 2 + 12 * std::uint64_t(i);
-    if (at + 12 > b.size())
+    if (at + 12 > b.size()) {
       return;
+    }
     const unsigned tag = u16(at);
     const unsigned type = u16(at + 2);
-    if (tag != 256 && tag != 257)
+    if (tag != 256 && tag != 257) {
       continue;
+    }
     std::uint64_t value = type == 3 ? u16(at + 8) : type == 4 ? u32(at + 8) : 0;
-    if (type != 3 && type != 4)
+    if (type != 3 && type != 4) {
       continue;
+    }
     (tag == 256 ? header.width : header.height) = value;
   }
 }
 
 void probe_bmp(ByteSpan b, ForeignHeader& header) {
-  if (b.size() < 26)
+  if (b.size() < 26) {
     return;
+  }
   if (load_le32(&b[14]) == 12) {
     header.width = load_le16(&b[18]);
     header.height = load_le16(&b[20]);
@@ -56,8 +62,9 @@ void probe_bmp(ByteSpan b, ForeignHeader& header) {
 }
 
 void probe_webp(ByteSpan b, ForeignHeader& header) {
-  if (b.size() < 30)
+  if (b.size() < 30) {
     return;
+  }
   if (std::memcmp(&b[12], "VP8X", 4) == 0) {
     header.width = 1 + (load_le32(&b[24]) & 0xffffff);
     header.height = 1 + (load_le32(&b[27]) & 0xffffff);
@@ -75,17 +82,22 @@ void probe_webp(ByteSpan b, ForeignHeader& header) {
 }  // namespace
 
 Format sniff_format(ByteSpan b) {
-  if (starts_with(b, "\x89PNG\r\n\x1a\n", 8))
+  if (starts_with(b, "\x89PNG\r\n\x1a\n", 8)) {
     return Format::png;
-  if (b.size() >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff)
+  }
+  if (b.size() >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff) {
     return Format::jpeg;
+  }
   if (b.size() >= 3 && b[0] == 'P' && is_space(b[2])) {
-    if (b[1] >= '1' && b[1] <= '6')
+    if (b[1] >= '1' && b[1] <= '6') {
       return Format::pnm;
-    if (b[1] == '7')
+    }
+    if (b[1] == '7') {
       return Format::pam;
-    if (b[1] == 'f' || b[1] == 'F')
+    }
+    if (b[1] == 'f' || b[1] == 'F') {
       return Format::pfm;
+    }
   }
   return Format::other;
 }
@@ -118,8 +130,9 @@ ForeignHeader probe_foreign(ByteSpan b) {
 void check_pixel_limit(std::uint64_t width, std::uint64_t height, const Limits& limits,
                        const std::string& what) {
   const bool overflows = height != 0 && width > UINT64_MAX / height;
-  if (!overflows && width * height <= limits.max_pixels)
+  if (!overflows && width * height <= limits.max_pixels) {
     return;
+  }
   const std::string count = overflows ? "more than 2^64" : std::to_string(width * height);
   throw Error(what + " announces " + std::to_string(width) + "x" + std::to_string(height) +
               " pixels (" + count + "), more than the limit of " +
@@ -127,8 +140,9 @@ void check_pixel_limit(std::uint64_t width, std::uint64_t height, const Limits& 
 }
 
 void prepare_image(cv::Mat& out, int rows, int cols, int type) {
-  if ((out.u != nullptr && out.u->refcount > 1) || !out.isContinuous())
+  if ((out.u != nullptr && out.u->refcount > 1) || !out.isContinuous()) {
     out.release();
+  }
   out.create(rows, cols, type);
 }
 

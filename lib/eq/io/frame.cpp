@@ -53,16 +53,21 @@ std::vector<std::string> format_names() {
 }
 
 Format parse_format(const std::string& name) {
-  if (name == "png")
+  if (name == "png") {
     return Format::png;
-  if (name == "jpeg" || name == "jpg")
+  }
+  if (name == "jpeg" || name == "jpg") {
     return Format::jpeg;
-  if (name == "pnm")
+  }
+  if (name == "pnm") {
     return Format::pnm;
-  if (name == "pam")
+  }
+  if (name == "pam") {
     return Format::pam;
-  if (name == "pfm")
+  }
+  if (name == "pfm") {
     return Format::pfm;
+  }
   throw UsageError("unknown image format " + quote(name) + did_you_mean(name, format_names()) +
                    "; known: png, jpeg, pnm, pam, pfm");
 }
@@ -89,14 +94,18 @@ Format format_for_path(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".jpg" || ext == ".jpeg")
+  if (ext == ".jpg" || ext == ".jpeg") {
     return Format::jpeg;
-  if (ext == ".pgm" || ext == ".ppm" || ext == ".pnm" || ext == ".pbm")
+  }
+  if (ext == ".pgm" || ext == ".ppm" || ext == ".pnm" || ext == ".pbm") {
     return Format::pnm;
-  if (ext == ".pam")
+  }
+  if (ext == ".pam") {
     return Format::pam;
-  if (ext == ".pfm")
+  }
+  if (ext == ".pfm") {
     return Format::pfm;
+  }
   return Format::png;
 }
 
@@ -108,8 +117,9 @@ bool can_hold(Format format, const cv::Mat& image) {
   const int depth = image.depth();
   const int channels = image.channels();
   const bool integer = depth == CV_8U || depth == CV_16U;
-  if (image.empty() || image.dims != 2)
+  if (image.empty() || image.dims != 2) {
     return false;
+  }
   switch (format) {
     case Format::png:
     case Format::pam:
@@ -127,14 +137,17 @@ bool can_hold(Format format, const cv::Mat& image) {
 }
 
 void check_can_hold(Format format, const cv::Mat& image) {
-  if (can_hold(format, image))
+  if (can_hold(format, image)) {
     return;
-  if (image.empty())
+  }
+  if (image.empty()) {
     throw Error("cannot write an empty image");
+  }
   std::string able;
   for (const auto& name : format_names()) {
-    if (can_hold(parse_format(name), image))
+    if (can_hold(parse_format(name), image)) {
       able += (able.empty() ? "" : ", ") + name;
+    }
   }
   throw Error("cannot write a " + describe_type(image) + " image as " + to_string(format) + ": " +
               (able.empty() ? "no format eq-tools writes can hold it"
@@ -142,12 +155,15 @@ void check_can_hold(Format format, const cv::Mat& image) {
 }
 
 Format output_format(Format input, const cv::Mat& image) {
-  if (input != Format::jpeg && input != Format::other && can_hold(input, image))
+  if (input != Format::jpeg && input != Format::other && can_hold(input, image)) {
     return input;
-  if (can_hold(Format::png, image))
+  }
+  if (can_hold(Format::png, image)) {
     return Format::png;
-  if (can_hold(Format::pfm, image))
+  }
+  if (can_hold(Format::pfm, image)) {
     return Format::pfm;
+  }
   check_can_hold(Format::png, image);  // throws, naming the image's type
   return Format::png;
 }

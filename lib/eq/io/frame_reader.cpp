@@ -21,18 +21,21 @@ bool is_space(unsigned char c) {
 bool is_chunk_type(const unsigned char* type) {
   for (int i = 0; i < 4; ++i) {
     const unsigned char c = type[i];
-    if (!((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z')))
+    if (!((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'))) {
       return false;
+    }
   }
   return true;
 }
 
 // True when `head`, all that is left of the input, is the start of a PNG or netpbm frame.
 bool cut_stream_frame(ByteSpan head) {
-  if (head.size() < 8 && std::memcmp(head.data(), kPngSignature, head.size()) == 0)
+  if (head.size() < 8 && std::memcmp(head.data(), kPngSignature, head.size()) == 0) {
     return true;
-  if (head.size() >= 3 || head[0] != 'P')
+  }
+  if (head.size() >= 3 || head[0] != 'P') {
     return false;
+  }
   return head.size() == 1 || std::strchr("1234567fF", head[1]) != nullptr;
 }
 
@@ -49,23 +52,28 @@ std::string FrameReader::frame_name(int number) const {
 
 void FrameReader::skip_netpbm_whitespace() {
   for (;;) {
-    if (m_input->available() == 0 && m_input->want(1) == 0)
+    if (m_input->available() == 0 && m_input->want(1) == 0) {
       return;
+    }
     const unsigned char* data = m_input->data();
     std::size_t n = 0;
-    while (n < m_input->available() && is_space(data[n]))
+    while (n < m_input->available() && is_space(data[n])) {
       ++n;
+    }
     m_input->consume(n);
-    if (m_input->available() > 0)
+    if (m_input->available() > 0) {
       return;
+    }
   }
 }
 
 bool FrameReader::at_end() {
-  if (m_whole_input_read)
+  if (m_whole_input_read) {
     return true;
-  if (m_after_netpbm)
+  }
+  if (m_after_netpbm) {
     skip_netpbm_whitespace();
+  }
   return m_input->want(1) == 0;
 }
 
@@ -106,18 +114,22 @@ void FrameReader::read_png_frame(const std::string& what) {
       const unsigned char* ihdr = m_bytes.data() + offset;
       check_pixel_limit(load_be32(ihdr), load_be32(ihdr + 4), m_limits, what);
     }
-    if (type == "IEND")
+    if (type == "IEND") {
       return;
+    }
   }
 }
 
 std::optional<Frame> FrameReader::next() {
-  if (m_whole_input_read)
+  if (m_whole_input_read) {
     return std::nullopt;
-  if (m_after_netpbm)
+  }
+  if (m_after_netpbm) {
     skip_netpbm_whitespace();
-  if (m_input->want(1) == 0)
+  }
+  if (m_input->want(1) == 0) {
     return std::nullopt;
+  }
   const int number = m_frames + 1;
   const std::string what = frame_name(number);
   m_input->want(sizeof kPngSignature);
@@ -163,8 +175,9 @@ std::optional<Frame> FrameReader::next() {
 }
 
 Frame decode_image(ByteSpan bytes, const Limits& limits, const std::string& what) {
-  if (bytes.empty())
+  if (bytes.empty()) {
     throw Error(what + " is empty");
+  }
   Frame frame;
   frame.format = sniff_format(bytes);
   switch (frame.format) {
@@ -192,8 +205,9 @@ Frame decode_image(ByteSpan bytes, const Limits& limits, const std::string& what
 Frame read_image_file(const std::string& path, const Limits& limits) {
   FrameReader reader(path, limits);
   auto frame = reader.next();
-  if (!frame)
+  if (!frame) {
     throw Error(reader.name() + " is empty: it holds no image");
+  }
   if (!reader.at_end()) {
     const ByteSpan rest(reader.m_input->data(), reader.m_input->want(8));
     const Format next = sniff_format(rest);

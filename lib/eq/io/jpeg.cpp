@@ -59,8 +59,9 @@ struct JpegShape {
 
 bool read_header(jpeg_decompress_struct* info, JpegErrors* errors, const unsigned char* data,
                  std::size_t size, JpegShape* shape) {
-  if (setjmp(errors->jump))
+  if (setjmp(errors->jump)) {
     return false;
+  }
   jpeg_create_decompress(info);
   jpeg_mem_src(info, data, static_cast<unsigned long>(size));
   jpeg_read_header(info, TRUE);
@@ -73,8 +74,9 @@ bool read_header(jpeg_decompress_struct* info, JpegErrors* errors, const unsigne
 
 bool read_pixels(jpeg_decompress_struct* info, JpegErrors* errors, J_COLOR_SPACE space,
                  unsigned char** rows, std::size_t* trailing_bytes, bool* another_image) {
-  if (setjmp(errors->jump))
+  if (setjmp(errors->jump)) {
     return false;
+  }
   info->out_color_space = space;
   jpeg_start_decompress(info);
   while (info->output_scanline < info->output_height) {
@@ -99,8 +101,9 @@ struct JpegSettings {
 
 bool write_jpeg(jpeg_compress_struct* info, JpegErrors* errors, const JpegSettings* s,
                 unsigned char** rows, unsigned char** buffer, unsigned long* size) {
-  if (setjmp(errors->jump))
+  if (setjmp(errors->jump)) {
     return false;
+  }
   jpeg_create_compress(info);
   jpeg_mem_dest(info, buffer, size);
   info->image_width = static_cast<JDIMENSION>(s->width);
@@ -149,8 +152,9 @@ void decode_jpeg(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::
     }
     return Error(what + " is not a valid JPEG: " + errors.message);
   };
-  if (!read_header(&info, &errors, bytes.data(), bytes.size(), &shape))
+  if (!read_header(&info, &errors, bytes.data(), bytes.size(), &shape)) {
     throw fail();
+  }
   check_pixel_limit(shape.width, shape.height, limits, what);
   const bool gray = shape.components == 1;
   const bool cmyk = shape.space == JCS_CMYK || shape.space == JCS_YCCK;
@@ -160,15 +164,18 @@ void decode_jpeg(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::
   const int cols = static_cast<int>(shape.width);
   prepare_image(target, rows, cols, cmyk ? CV_8UC4 : gray ? CV_8UC1 : CV_8UC3);
   std::vector<unsigned char*> row_pointers(shape.height);
-  for (int y = 0; y < rows; ++y)
+  for (int y = 0; y < rows; ++y) {
     row_pointers[static_cast<std::size_t>(y)] = target.ptr(y);
+  }
   std::size_t trailing = 0;
   bool another = false;
   const J_COLOR_SPACE space = cmyk ? JCS_CMYK : gray ? JCS_GRAYSCALE : JCS_RGB;
-  if (!read_pixels(&info, &errors, space, row_pointers.data(), &trailing, &another))
+  if (!read_pixels(&info, &errors, space, row_pointers.data(), &trailing, &another)) {
     throw fail();
-  if (errors.premature_end)
+  }
+  if (errors.premature_end) {
     throw fail();
+  }
   if (another) {
     throw Error(what + " holds more than one JPEG image; JPEG frames do not form a stream " +
                 "(use PNG or netpbm frames)");
@@ -185,8 +192,9 @@ void encode_jpeg(const cv::Mat& image, int quality, std::string& out) {
                               image.channels() == 1 ? JCS_GRAYSCALE : JCS_RGB,
                               std::clamp(quality, 1, 100)};
   std::vector<unsigned char*> rows(static_cast<std::size_t>(image.rows));
-  for (int y = 0; y < image.rows; ++y)
+  for (int y = 0; y < image.rows; ++y) {
     rows[y] = const_cast<unsigned char*>(image.ptr(y));
+  }
   JpegErrors errors;
   set_up(errors);
   jpeg_compress_struct info{};
@@ -196,8 +204,9 @@ void encode_jpeg(const cv::Mat& image, int quality, std::string& out) {
   const bool ok = write_jpeg(&info, &errors, &settings, rows.data(), &buffer, &size);
   jpeg_destroy_compress(&info);
   const std::unique_ptr<unsigned char, decltype(&std::free)> owned(buffer, &std::free);
-  if (!ok)
+  if (!ok) {
     throw Error(std::string("encoding a JPEG failed: ") + errors.message);
+  }
   out.assign(reinterpret_cast<const char*>(buffer), size);
 }
 

@@ -24,8 +24,9 @@ bool is_digit(int c) {
 }
 
 std::string shown(int c) {
-  if (c >= 0x21 && c < 0x7f)
+  if (c >= 0x21 && c < 0x7f) {
     return quote(std::string(1, static_cast<char>(c)));
+  }
   const unsigned char byte = static_cast<unsigned char>(c);
   return "byte " + hex_bytes(ByteSpan(&byte, 1));
 }
@@ -38,8 +39,9 @@ class HeaderReader {
 
   int get() {
     const int c = m_source.get();
-    if (c < 0)
+    if (c < 0) {
       throw Error(m_what + " is truncated: it ends inside its netpbm header");
+    }
     if (++m_consumed > kMaxHeaderBytes) {
       throw Error(m_what + " has a netpbm header longer than " + std::to_string(kMaxHeaderBytes) +
                   " bytes");
@@ -67,13 +69,15 @@ class HeaderReader {
   // A decimal number ended by one whitespace byte (or a comment), both consumed.
   std::uint64_t number(const char* field) {
     int c = next_token_start();
-    if (!is_digit(c))
+    if (!is_digit(c)) {
       throw bad(std::string("expected its ") + field + ", found " + shown(c));
+    }
     std::uint64_t value = 0;
     for (; is_digit(c); c = get()) {
       value = value * 10 + static_cast<unsigned>(c - '0');
-      if (value > INT_MAX)
+      if (value > INT_MAX) {
         throw bad(std::string("its ") + field + " is too large");
+      }
     }
     end_token(c, field);
     return value;
@@ -85,8 +89,9 @@ class HeaderReader {
     std::string text;
     for (; !is_space(c) && c != '#'; c = get()) {
       text += static_cast<char>(c);
-      if (text.size() > 64)
+      if (text.size() > 64) {
         throw bad(std::string("its ") + field + " is too long");
+      }
     }
     end_token(c, field);
     return text;
@@ -95,8 +100,9 @@ class HeaderReader {
   // One line without its end ('\n' consumed).
   std::string line() {
     std::string text;
-    for (int c = get(); c != '\n'; c = get())
+    for (int c = get(); c != '\n'; c = get()) {
       text += static_cast<char>(c);
+    }
     return text;
   }
 
@@ -119,8 +125,9 @@ class HeaderReader {
 };
 
 int checked_size(std::uint64_t value, const char* field, const auto& reader) {
-  if (value < 1)
+  if (value < 1) {
     throw reader.bad(std::string("its ") + field + " is 0");
+  }
   return static_cast<int>(value);
 }
 
@@ -130,8 +137,9 @@ void read_pam_header(HeaderReader<Source>& reader, NetpbmHeader& header) {
   for (;;) {
     std::string text = reader.line();
     const auto first = text.find_first_not_of(" \t\r\v\f");
-    if (first == std::string::npos || text[first] == '#')
+    if (first == std::string::npos || text[first] == '#') {
       continue;
+    }
     const auto key_end = text.find_first_of(" \t\r\v\f", first);
     const std::string key = text.substr(first, key_end - first);
     std::string value;
@@ -142,8 +150,9 @@ void read_pam_header(HeaderReader<Source>& reader, NetpbmHeader& header) {
         value = text.substr(value_start, value_end + 1 - value_start);
       }
     }
-    if (key == "ENDHDR")
+    if (key == "ENDHDR") {
       break;
+    }
     if (key == "TUPLTYPE") {
       header.tuple_type += (header.tuple_type.empty() ? "" : " ") + value;
       continue;
@@ -153,8 +162,9 @@ void read_pam_header(HeaderReader<Source>& reader, NetpbmHeader& header) {
                            : key == "DEPTH"  ? &depth
                            : key == "MAXVAL" ? &maxval
                                              : nullptr;
-    if (field == nullptr)
+    if (field == nullptr) {
       throw reader.bad("unknown PAM header line " + quote(text));
+    }
     const char* end = value.data() + value.size();
     const auto [ptr, ec] = std::from_chars(value.data(), end, *field);
     if (ec != std::errc() || ptr != end || value.empty() || *field > INT_MAX) {
@@ -178,8 +188,9 @@ void read_header(Source& source, NetpbmHeader& header, const std::string& what) 
   HeaderReader<Source> reader(source, what);
   const int p = reader.get();
   const int kind = reader.get();
-  if (p != 'P' || !is_space(reader.get()))
+  if (p != 'P' || !is_space(reader.get())) {
     throw reader.bad("no netpbm magic number");
+  }
   header = NetpbmHeader{};
   header.magic = static_cast<char>(kind);
   switch (kind) {
@@ -231,19 +242,22 @@ void read_header(Source& source, NetpbmHeader& header, const std::string& what) 
 void scale_samples(cv::Mat& image, int maxval) {
   const std::size_t count = image.total() * image.channels();
   if (image.depth() == CV_8U) {
-    if (maxval == 255)
+    if (maxval == 255) {
       return;
+    }
     unsigned char table[256];
     for (int v = 0; v < 256; ++v) {
       table[v] = static_cast<unsigned char>((std::min(v, maxval) * 255 + maxval / 2) / maxval);
     }
     unsigned char* p = image.data;
-    for (std::size_t i = 0; i < count; ++i)
+    for (std::size_t i = 0; i < count; ++i) {
       p[i] = table[p[i]];
+    }
     return;
   }
-  if (maxval == 65535)
+  if (maxval == 65535) {
     return;
+  }
   auto* p = reinterpret_cast<std::uint16_t*>(image.data);
   const std::uint32_t m = static_cast<std::uint32_t>(maxval);
   for (std::size_t i = 0; i < count; ++i) {
@@ -261,8 +275,9 @@ void read_binary(Source& source, const NetpbmHeader& header, cv::Mat& out,
     std::vector<unsigned char> row(row_bytes);
     for (int y = 0; y < header.height; ++y) {
       const std::size_t got = source.read(row.data(), row_bytes);
-      if (got < row_bytes)
+      if (got < row_bytes) {
         truncated(what, expected, y * row_bytes + got, "bytes of pixels");
+      }
       unsigned char* target = out.ptr(y);
       for (int x = 0; x < header.width; ++x) {
         target[x] = (row[x >> 3] >> (7 - (x & 7)) & 1) ? 0 : 255;
@@ -274,17 +289,20 @@ void read_binary(Source& source, const NetpbmHeader& header, cv::Mat& out,
     const std::size_t row_bytes = out.cols * out.elemSize();
     for (int y = 0; y < header.height; ++y) {
       const std::size_t got = source.read(out.ptr(header.height - 1 - y), row_bytes);
-      if (got < row_bytes)
+      if (got < row_bytes) {
         truncated(what, expected, y * row_bytes + got, "bytes of pixels");
+      }
     }
     const bool little = std::endian::native == std::endian::little;
-    if (header.little_endian != little)
+    if (header.little_endian != little) {
       swap_bytes32(out.data, out.data, out.total() * out.channels());
+    }
     return;
   }
   const std::size_t got = source.read(out.data, expected);
-  if (got < expected)
+  if (got < expected) {
     truncated(what, expected, got, "bytes of pixels");
+  }
   if (out.depth() == CV_16U && std::endian::native == std::endian::little) {
     swap_bytes16(out.data, out.data, out.total() * out.channels());
   }
@@ -305,17 +323,20 @@ void read_plain(Source& source, const NetpbmHeader& header, cv::Mat& out, const 
       }
       c = source.peek();
     }
-    if (c < 0)
+    if (c < 0) {
       truncated(what, expected, i, "samples");
+    }
     unsigned value = 0;
     if (header.magic == '1') {
-      if (c != '0' && c != '1')
+      if (c != '0' && c != '1') {
         throw Error(what + " has a bad PBM sample " + shown(c));
+      }
       source.get();
       value = c == '1' ? 0 : 255;
     } else {
-      if (!is_digit(c))
+      if (!is_digit(c)) {
         throw Error(what + " has a bad netpbm sample starting with " + shown(c));
+      }
       for (; is_digit(c = source.peek()); source.get()) {
         value = value * 10 + static_cast<unsigned>(c - '0');
         if (value > static_cast<unsigned>(header.maxval)) {
@@ -329,31 +350,36 @@ void read_plain(Source& source, const NetpbmHeader& header, cv::Mat& out, const 
       out.data[i] = static_cast<unsigned char>(value);
     }
   }
-  if (header.magic != '1')
+  if (header.magic != '1') {
     scale_samples(out, header.maxval);
+  }
 }
 
 }  // namespace
 
 Format NetpbmHeader::format() const {
-  if (magic == '7')
+  if (magic == '7') {
     return Format::pam;
-  if (magic == 'f' || magic == 'F')
+  }
+  if (magic == 'f' || magic == 'F') {
     return Format::pfm;
+  }
   return Format::pnm;
 }
 
 int NetpbmHeader::type() const {
-  if (format() == Format::pfm)
+  if (format() == Format::pfm) {
     return CV_MAKETYPE(CV_32F, channels);
+  }
   return CV_MAKETYPE(maxval < 256 ? CV_8U : CV_16U, channels);
 }
 
 std::uint64_t NetpbmHeader::raster_bytes() const {
   const std::uint64_t w = static_cast<std::uint64_t>(width);
   const std::uint64_t h = static_cast<std::uint64_t>(height);
-  if (magic == '4')
+  if (magic == '4') {
     return (w + 7) / 8 * h;
+  }
   const std::uint64_t sample = format() == Format::pfm ? 4 : maxval < 256 ? 1 : 2;
   return w * h * static_cast<std::uint64_t>(channels) * sample;
 }

@@ -13,12 +13,14 @@ const char* pam_tuple_type(int channels) {
 
 void decode_pam(ByteSpan bytes, cv::Mat& out, std::string* tuple_type, const Limits& limits,
                 const std::string& what) {
-  if (sniff_format(bytes) != Format::pam)
+  if (sniff_format(bytes) != Format::pam) {
     throw Error(what + " is not a PAM image (P7)");
+  }
   NetpbmHeader header;
   decode_netpbm(bytes, out, header, limits, what);
-  if (tuple_type != nullptr)
+  if (tuple_type != nullptr) {
     *tuple_type = header.tuple_type;
+  }
 }
 
 void encode_pam(const cv::Mat& image, std::string& out) {

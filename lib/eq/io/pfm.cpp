@@ -10,8 +10,9 @@
 namespace eq::io {
 
 void decode_pfm(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::string& what) {
-  if (sniff_format(bytes) != Format::pfm)
+  if (sniff_format(bytes) != Format::pfm) {
     throw Error(what + " is not a PFM image");
+  }
   NetpbmHeader header;
   decode_netpbm(bytes, out, header, limits, what);
 }

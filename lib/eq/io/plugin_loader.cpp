@@ -15,8 +15,9 @@ namespace {
 
 std::string join(const std::vector<std::string>& parts, const char* separator) {
   std::string text;
-  for (const auto& part : parts)
+  for (const auto& part : parts) {
     text += (text.empty() ? "" : separator) + part;
+  }
   return text;
 }
 
@@ -54,8 +55,9 @@ ImgcodecsPlugin load_imgcodecs_plugin(const std::vector<std::string>& folders) {
   for (const auto& folder : folders) {
     const std::string path = (std::filesystem::path(folder) / kImgcodecsPluginName).string();
     std::error_code error;
-    if (!std::filesystem::is_regular_file(path, error))
+    if (!std::filesystem::is_regular_file(path, error)) {
       continue;
+    }
     void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (handle == nullptr) {
       failures.push_back(dlerror());
@@ -89,12 +91,14 @@ const ImgcodecsPlugin& imgcodecs_plugin() {
 
 void decode_other(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::string& what,
                   const ImgcodecsPlugin& plugin) {
-  if (bytes.empty())
+  if (bytes.empty()) {
     throw Error(what + " is empty");
+  }
   const ForeignHeader header = probe_foreign(bytes);
   const std::string start = "starts with bytes " + hex_bytes(bytes);
-  if (header.width && header.height)
+  if (header.width && header.height) {
     check_pixel_limit(*header.width, *header.height, limits, what);
+  }
   if (!plugin.loaded()) {
     throw Error("cannot decode " + what + ": not PNG, JPEG or netpbm" +
                 (header.kind.empty() ? " (it " + start + ")" : "") + ", and " + plugin.problem);
@@ -106,8 +110,9 @@ void decode_other(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std:
     check_pixel_limit(result.width, result.height, limits, what);
   }
   if (result.status != plugin::kImgcodecsDecoded) {
-    if (header.kind.empty())
+    if (header.kind.empty()) {
       throw Error(what + " is not an image eq-tools can read (" + start + ")");
+    }
     throw Error("cannot decode " + what + " (" + header.kind + "): " + result.message);
   }
   check_frame_type(image, what);

@@ -82,8 +82,9 @@ struct PngShape {
 };
 
 bool read_header(png_structp png, png_infop info, PngShape* shape) {
-  if (setjmp(png_jmpbuf(png)))
+  if (setjmp(png_jmpbuf(png))) {
     return false;
+  }
   png_set_user_limits(png, PNG_UINT_31_MAX, PNG_UINT_31_MAX);
   png_read_info(png, info);
   int interlace = 0;
@@ -93,17 +94,21 @@ bool read_header(png_structp png, png_infop info, PngShape* shape) {
 }
 
 bool set_up_transforms(png_structp png, png_infop info, PngShape* shape) {
-  if (setjmp(png_jmpbuf(png)))
+  if (setjmp(png_jmpbuf(png))) {
     return false;
-  if (shape->color_type == PNG_COLOR_TYPE_PALETTE)
+  }
+  if (shape->color_type == PNG_COLOR_TYPE_PALETTE) {
     png_set_palette_to_rgb(png);
+  }
   if ((shape->color_type & PNG_COLOR_MASK_COLOR) == 0 && shape->bit_depth < 8) {
     png_set_expand_gray_1_2_4_to_8(png);
   }
-  if (png_get_valid(png, info, PNG_INFO_tRNS))
+  if (png_get_valid(png, info, PNG_INFO_tRNS)) {
     png_set_tRNS_to_alpha(png);
-  if (shape->bit_depth == 16 && std::endian::native == std::endian::little)
+  }
+  if (shape->bit_depth == 16 && std::endian::native == std::endian::little) {
     png_set_swap(png);
+  }
   png_set_interlace_handling(png);
   png_read_update_info(png, info);
   shape->channels = png_get_channels(png, info);
@@ -112,8 +117,9 @@ bool set_up_transforms(png_structp png, png_infop info, PngShape* shape) {
 }
 
 bool read_pixels(png_structp png, png_bytepp rows) {
-  if (setjmp(png_jmpbuf(png)))
+  if (setjmp(png_jmpbuf(png))) {
     return false;
+  }
   png_read_image(png, rows);
   png_read_end(png, nullptr);
   return true;
@@ -128,8 +134,9 @@ struct PngSettings {
 };
 
 bool write_png(png_structp png, png_infop info, const PngSettings* s, png_bytepp rows) {
-  if (setjmp(png_jmpbuf(png)))
+  if (setjmp(png_jmpbuf(png))) {
     return false;
+  }
   png_set_IHDR(png, info, s->width, s->height, s->bit_depth, s->color_type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   if (s->level == 1) {
@@ -144,8 +151,9 @@ bool write_png(png_structp png, png_infop info, const PngSettings* s, png_bytepp
   }
   png_set_compression_buffer_size(png, 1 << 16);
   png_write_info(png, info);
-  if (s->bit_depth == 16 && std::endian::native == std::endian::little)
+  if (s->bit_depth == 16 && std::endian::native == std::endian::little) {
     png_set_swap(png);
+  }
   png_write_image(png, rows);
   png_write_end(png, nullptr);
   return true;
@@ -156,8 +164,9 @@ class ReadGuard {
   explicit ReadGuard(PngContext* context)
       : m_png(png_create_read_struct(PNG_LIBPNG_VER_STRING, context, on_error, on_warning)),
         m_info(m_png ? png_create_info_struct(m_png) : nullptr) {
-    if (m_info == nullptr)
+    if (m_info == nullptr) {
       throw std::bad_alloc();
+    }
     png_set_read_fn(m_png, context, read_bytes);
   }
   ~ReadGuard() { png_destroy_read_struct(&m_png, &m_info, nullptr); }
@@ -176,8 +185,9 @@ class WriteGuard {
   explicit WriteGuard(PngContext* context)
       : m_png(png_create_write_struct(PNG_LIBPNG_VER_STRING, context, on_error, on_warning)),
         m_info(m_png ? png_create_info_struct(m_png) : nullptr) {
-    if (m_info == nullptr)
+    if (m_info == nullptr) {
       throw std::bad_alloc();
+    }
     png_set_write_fn(m_png, context, write_bytes, flush_bytes);
   }
   ~WriteGuard() { png_destroy_write_struct(&m_png, &m_info); }
@@ -192,8 +202,9 @@ class WriteGuard {
 };
 
 [[noreturn]] void fail(const PngContext& context, const std::string& what) {
-  if (context.truncated)
+  if (context.truncated) {
     throw Error(what + " is truncated: the PNG data ends before its IEND chunk");
+  }
   throw Error(what + " is not a valid PNG: " + context.message);
 }
 
@@ -212,19 +223,23 @@ void decode_png(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::s
   context.size = bytes.size();
   ReadGuard guard(&context);
   PngShape shape;
-  if (!read_header(guard.png(), guard.info(), &shape))
+  if (!read_header(guard.png(), guard.info(), &shape)) {
     fail(context, what);
+  }
   check_pixel_limit(shape.width, shape.height, limits, what);
-  if (!set_up_transforms(guard.png(), guard.info(), &shape))
+  if (!set_up_transforms(guard.png(), guard.info(), &shape)) {
     fail(context, what);
+  }
   const int depth = shape.bit_depth == 16 ? CV_16U : CV_8U;
   prepare_image(out, static_cast<int>(shape.height), static_cast<int>(shape.width),
                 CV_MAKETYPE(depth, shape.channels));
   std::vector<png_bytep> rows(shape.height);
-  for (png_uint_32 y = 0; y < shape.height; ++y)
+  for (png_uint_32 y = 0; y < shape.height; ++y) {
     rows[y] = out.ptr(static_cast<int>(y));
-  if (!read_pixels(guard.png(), rows.data()))
+  }
+  if (!read_pixels(guard.png(), rows.data())) {
     fail(context, what);
+  }
 }
 
 void encode_png(const cv::Mat& image, int level, std::string& out) {
@@ -235,16 +250,18 @@ void encode_png(const cv::Mat& image, int level, std::string& out) {
                              static_cast<png_uint_32>(image.rows), image.depth() == CV_16U ? 16 : 8,
                              kColorTypes[image.channels() - 1], std::clamp(level, 0, 9)};
   std::vector<png_bytep> rows(static_cast<std::size_t>(image.rows));
-  for (int y = 0; y < image.rows; ++y)
+  for (int y = 0; y < image.rows; ++y) {
     rows[y] = const_cast<png_bytep>(image.ptr(y));
+  }
   out.clear();
   out.reserve(image.total() * image.elemSize() / 2 + 1024);
   PngContext context;
   context.out = &out;
   WriteGuard guard(&context);
   if (!write_png(guard.png(), guard.info(), &settings, rows.data())) {
-    if (context.out_of_memory)
+    if (context.out_of_memory) {
       throw std::bad_alloc();
+    }
     throw Error(std::string("encoding a PNG failed: ") + context.message);
   }
 }

@@ -9,10 +9,13 @@
 // Interlaced images are de-interlaced. CRC errors and corrupt compressed data are errors.
 //
 // Encoding writes gray, gray+alpha, RGB or RGBA at 8 or 16 bits, not interlaced, no ancillary
-// chunks. `level` 1 (the default of WriteOptions) is OpenCV's fast setting: zlib level 1, Z_RLE
-// and the Sub filter on every row, which encodes 224x224 RGB photos about twice as fast as zlib
-// level 1 with adaptive filters for files a few percent larger. Level 0 stores the pixels
-// uncompressed; levels 2 to 9 use that zlib level with adaptive filters (smaller, slower).
+// chunks. `level` 1 (the default of WriteOptions) is OpenCV's default setting: the Sub filter on
+// every row and zlib's Z_RLE strategy (for which zlib's level hardly matters). On 224x224 crops
+// of the sample photos it encodes 4.5 times as fast as zlib level 1 with adaptive filters and
+// the default strategy (what OpenCV does for an explicit level 1), for files 0.4 % larger; the
+// Paeth filter or adaptive filters with Z_RLE save 4-5 % at 1.3-1.7 times the time. Level 0
+// stores the pixels uncompressed; levels 2 to 9 use that zlib level with adaptive filters and the
+// default strategy (a little smaller, many times slower).
 
 #include <opencv2/core.hpp>
 #include <string>

@@ -53,10 +53,12 @@ __attribute__((visibility("default"))) void eq_imgcodecs_decode(const unsigned c
     }
     const int depth = image.depth();
     const bool convertible = depth == CV_8U || depth == CV_16U || depth == CV_32F;
-    if (convertible && image.channels() == 3)
+    if (convertible && image.channels() == 3) {
       cv::cvtColor(image, image, cv::COLOR_BGR2RGB);
-    if (convertible && image.channels() == 4)
+    }
+    if (convertible && image.channels() == 4) {
       cv::cvtColor(image, image, cv::COLOR_BGRA2RGBA);
+    }
     *out = image;
     result->status = kImgcodecsDecoded;
   } catch (const cv::Exception& e) {

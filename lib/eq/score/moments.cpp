@@ -83,15 +83,21 @@ Eigen::Vector2d moments_direction(const Group& group) {
 std::vector<double> MomentsScorer::score(const Orbit& orbit) {
   const Eigen::Vector2d u = moments_direction(orbit.group());
   const Moments base = image_moments(orbit.canvas_image());
-  const double scale = base.mass * orbit.canvas().size.width;
+  // d(p) is doubled: u . m / (2 M S) is the centroid's offset along u in canvas widths.
+  const double scale = 2.0 * base.mass * orbit.canvas().size.width;
+  const cv::Size canvas = orbit.canvas().size;
   std::vector<double> scores(static_cast<std::size_t>(orbit.size()));
   for (int i = 0; i < orbit.size(); ++i) {
     double score = 0.0;
-    if (orbit.geometry(i).exact) {
+    // Turning the moment is right only when the element permutes the canvas's pixels: a quarter
+    // turn of a non-square (keep) canvas is exact but crops and fills, so it is measured.
+    const bool permutes = orbit.geometry(i).exact &&
+                          (canvas.width == canvas.height || orbit.group().quarter_turns(i) % 2 == 0);
+    if (permutes) {
       if (scale > 0) score = u.dot(orbit.group().linear(i) * base.first) / scale;
     } else {
       const Moments m = image_moments(orbit.element(i));
-      const double s = m.mass * orbit.canvas().size.width;
+      const double s = 2.0 * m.mass * orbit.canvas().size.width;
       if (s > 0) score = u.dot(m.first) / s;
     }
     scores[static_cast<std::size_t>(i)] = score;

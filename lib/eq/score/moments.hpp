@@ -5,12 +5,15 @@
 // 2^24 levels of their largest magnitude, so that sums are exact integers). On the canvas, with
 // doubled centred coordinates d(p) = 2p - (S - 1) (integers), the first moment is
 // m = sum_p v(p) d(p) and the mass M = sum_p v(p). Element g_i gets the score
-//     s_i = u . (A_i m) / (M * S),
+//     s_i = u . (A_i m) / (2 * M * S),
 // A_i the element's linear part and u a fixed unit direction: "up" for C<N>, and up turned by
 // pi/(2N) for D<N> (halfway between mirror axes, so that no two elements tie for a generic
-// image). The score is the centroid's offset along u in canvas widths, in [-1, 1].
+// image). The score is the centroid's offset along u in canvas widths: within [-1, 1] (at most
+// sqrt(2)/2 in magnitude, for light in a corner).
 //
-// For exact elements the moment is computed once and turned by A_i, whose entries are 0 or +-1:
+// For exact elements that permute the canvas (all of them on a square canvas; on a non-square
+// keep canvas, quarter turns crop and are measured instead) the moment is computed once and
+// turned by A_i, whose entries are 0 or +-1:
 // integer arithmetic, so the scores of g . I are exactly the scores of I permuted, and
 // canonical images are byte-identical across the orbit. Other elements are scored from their
 // interpolated images.
