@@ -10,6 +10,9 @@ add_executable(eq_unit_tests ${EQ_UNIT_SOURCES} unit/test_support.cpp)
 target_link_libraries(eq_unit_tests PRIVATE eqlib eq_warnings GTest::gtest_main opencv_imgcodecs)
 target_include_directories(eq_unit_tests PRIVATE unit)
 target_compile_definitions(eq_unit_tests PRIVATE EQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(EQ_PLUGINS)
+  add_dependencies(eq_unit_tests ${EQ_PLUGINS})
+endif()
 gtest_discover_tests(eq_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 set(EQ_TOOL_ENV

@@ -116,10 +116,10 @@ TEST(Properties, ExactGroupsWithFillAndDiskMask) {
 // Measured on this machine (python3-skimage's 16 photographs at 65x65, 81x81, 97x61;
 // 48 images x 7 elements):
 //   consistency g_est(g.I) == g * g_est(I): 335/336 over all cases
-//   when I's margin > 0.01: 285/285 (every failure has a near-tie margin)
+//   when I's margin > 0.002: 285/285 (every failure has a near-tie margin)
 //   mean abs error of canon(g.I) vs canon(I) inside the disk (8-bit levels), when consistent:
 //     mean 2.7, worst image 7.6 (0 for the quarter turns)
-// Asserted with slack: >= 90% consistent overall, 100% with margin > 0.01, mean MAE <= 4,
+// Asserted with slack: >= 90% consistent overall, 100% with margin > 0.002, mean MAE <= 4,
 // worst MAE <= 12.
 TEST(Properties, ApproximateGroupC8WithinMeasuredTolerance) {
   if (!test::have_skimage()) GTEST_SKIP() << "python3-skimage's photographs are not installed";
@@ -131,6 +131,7 @@ TEST(Properties, ApproximateGroupC8WithinMeasuredTolerance) {
   int clear_consistent = 0;
   int identical_quarter = 0;
   int quarter = 0;
+  double worst_failing_margin = 0;  // the largest margin of I among inconsistent cases
   double mae_sum = 0;
   double mae_worst = 0;
   int mae_count = 0;
@@ -158,7 +159,8 @@ TEST(Properties, ApproximateGroupC8WithinMeasuredTolerance) {
         const bool ok = ct.record.g_est() == g.compose(e, c.record.g_est());
         ++cases;
         consistent += ok;
-        if (margin > 0.01) {
+        if (!ok) worst_failing_margin = std::max(worst_failing_margin, margin);
+        if (margin > 0.002) {
           ++clear_cases;
           clear_consistent += ok;
           EXPECT_TRUE(ok) << name << " " << size << " g = " << e << " margin " << margin;
@@ -177,10 +179,10 @@ TEST(Properties, ApproximateGroupC8WithinMeasuredTolerance) {
     }
   }
   ASSERT_GT(cases, 0);
-  std::printf("[ measured ] C8: consistent %d/%d (margin > 0.01: %d/%d); quarter turns byte-identical "
-              "%d/%d; MAE mean %.3f worst %.3f over %d\n",
-              consistent, cases, clear_consistent, clear_cases, identical_quarter, quarter,
-              mae_sum / std::max(1, mae_count), mae_worst, mae_count);
+  std::printf("[ measured ] C8: consistent %d/%d (margin > 0.002: %d/%d; largest margin of a failure "
+              "%.5f); quarter turns byte-identical %d/%d; MAE mean %.3f worst %.3f over %d\n",
+              consistent, cases, clear_consistent, clear_cases, worst_failing_margin,
+              identical_quarter, quarter, mae_sum / std::max(1, mae_count), mae_worst, mae_count);
   EXPECT_GE(consistent, 0.9 * cases);
   EXPECT_EQ(clear_consistent, clear_cases);
   EXPECT_LE(mae_sum / std::max(1, mae_count), 4.0);

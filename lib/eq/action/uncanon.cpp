@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <optional>
 
 #include "eq/action/document_reader.hpp"
 #include "eq/action/schema.hpp"
@@ -33,7 +34,10 @@ void uncanon(const UncanonOptions& options, std::FILE* out) {
   if (options.transform == "-" && options.input == "-") {
     throw UsageError("the transform and the actions cannot both come from standard input");
   }
-  const TransformList transforms = TransformList::read(options.transform);
+  // The records are read when the first action arrives, not before: in a one-frame pipeline
+  // (eq-canon -t t.json | policy | eq-uncanon -t t.json) eq-canon commits t.json before the
+  // policy sees its image, so it exists by the time the policy has answered.
+  std::optional<TransformList> transforms;
 
   DocumentReader actions(options.input, "");
   for (std::size_t n = 0;; ++n) {
@@ -41,7 +45,10 @@ void uncanon(const UncanonOptions& options, std::FILE* out) {
     if (!action) {
       break;
     }
-    const TransformRecord& record = transforms.for_action(n, actions.where());
+    if (!transforms) {
+      transforms.emplace(TransformList::read(options.transform));
+    }
+    const TransformRecord& record = transforms->for_action(n, actions.where());
     const Affine2& map = options.inverse ? record.to_canonical : record.from_canonical;
     try {
       write_line(schema.apply(*action, map), out);

@@ -4,8 +4,8 @@
 // ByteBuffer is a growable buffer whose new bytes are left uninitialised (a std::vector would
 // zero every byte of every frame first); it keeps its capacity across clear(), so a stream of
 // frames allocates once. ByteInput reads a file descriptor through a buffer with read(2) and
-// never reads past what its caller asks for by more than one buffer, so a filter in an
-// interactive pipeline is never blocked waiting for bytes of a frame that is not yet sent.
+// never waits for more bytes than its caller asked for (read(2) hands over what is there), so a
+// filter in an interactive pipeline is never blocked waiting for a frame that is not yet sent.
 // MemorySource and ByteInput offer the same get/peek/read interface, so one netpbm parser
 // (netpbm.hpp) serves memory and streams. None of these is thread-safe.
 
