@@ -26,7 +26,8 @@ void BM_QuarterTurn(benchmark::State& state) {
   const cv::Mat image = random_image(224, 224, CV_8UC3);
   const eq::OrbitSpec spec = spec_for("C4");
   const eq::Canvas canvas = eq::make_canvas(image.size(), spec.canvas);
-  for (auto _ : state) benchmark::DoNotOptimize(eq::act_on_canvas(image, spec, canvas, 1).data);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(eq::act_on_canvas(image, spec, canvas, 1).data);
   state.SetBytesProcessed(state.iterations() * static_cast<int64_t>(image.total() * 3));
 }
 BENCHMARK(BM_QuarterTurn);
@@ -35,7 +36,8 @@ void BM_Turn45Bilinear(benchmark::State& state) {
   const cv::Mat image = random_image(224, 224, CV_8UC3);
   const eq::OrbitSpec spec = spec_for("C8");
   const eq::Canvas canvas = eq::make_canvas(image.size(), spec.canvas);
-  for (auto _ : state) benchmark::DoNotOptimize(eq::act_on_canvas(image, spec, canvas, 1).data);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(eq::act_on_canvas(image, spec, canvas, 1).data);
   state.SetBytesProcessed(state.iterations() * static_cast<int64_t>(image.total() * 3));
 }
 BENCHMARK(BM_Turn45Bilinear);

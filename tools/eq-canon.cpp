@@ -41,24 +41,31 @@ int main(int argc, char** argv) {
   app.add_option("IMAGE", input, "input image or frame stream (- for stdin)");
 
   return eq::run_tool(app, argc, argv, [&] {
-    if (scoring.list) return (eq::ScorerOptions::print_list(), 0);
-    if (activations && scores_path.empty()) throw eq::UsageError("--activations needs --scores");
+    if (scoring.list)
+      return (eq::ScorerOptions::print_list(), 0);
+    if (activations && scores_path.empty())
+      throw eq::UsageError("--activations needs --scores");
     if (transform_out == "-") {
-      throw eq::UsageError("-t - would mix records with the images on standard output; name a file");
+      throw eq::UsageError(
+          "-t - would mix records with the images on standard output; name a file");
     }
     if ((scores_path == "-" || apply_path == "-") && input == "-") {
-      throw eq::UsageError("the images and the " + std::string(scores_path == "-" ? "scores" : "records") +
+      throw eq::UsageError("the images and the " +
+                           std::string(scores_path == "-" ? "scores" : "records") +
                            " cannot both come from standard input");
     }
     const eq::OrbitSpec spec = orbit.spec();
     const eq::io::Limits limits = output.limits();
     auto scorer = scores_path.empty() && apply_path.empty() ? scoring.make() : nullptr;
     std::optional<eq::ScoresInput> external;
-    if (!scores_path.empty()) external.emplace(scores_path, activations);
+    if (!scores_path.empty())
+      external.emplace(scores_path, activations);
     std::optional<eq::JsonLinesReader> applied;
-    if (!apply_path.empty()) applied.emplace(apply_path);
+    if (!apply_path.empty())
+      applied.emplace(apply_path);
     std::optional<eq::io::AtomicFile> records;
-    if (!transform_out.empty()) records.emplace(transform_out);
+    if (!transform_out.empty())
+      records.emplace(transform_out);
 
     eq::io::FrameReader reader(input, limits);
     eq::io::FrameWriter writer(stdout);
@@ -71,13 +78,17 @@ int main(int argc, char** argv) {
       eq::OrbitSpec frame_spec = spec;
       if (applied) {
         auto doc = applied->next();
-        if (!doc) throw eq::Error("the records of --apply end before frame " + std::to_string(number));
+        if (!doc)
+          throw eq::Error("the records of --apply end before frame " + std::to_string(number));
         record = eq::record_from_json(*doc);
         eq::check_fits(record, frame->image.size(), "frame " + std::to_string(number));
         frame_spec = record.spec;  // options given explicitly override the record's
-        if (app.count("--fill")) frame_spec.fill = spec.fill;
-        if (app.count("--interp")) frame_spec.interpolation = spec.interpolation;
-        if (app.count("--disk-mask")) frame_spec.disk_mask = spec.disk_mask;
+        if (app.count("--fill"))
+          frame_spec.fill = spec.fill;
+        if (app.count("--interp"))
+          frame_spec.interpolation = spec.interpolation;
+        if (app.count("--disk-mask"))
+          frame_spec.disk_mask = spec.disk_mask;
       }
       const eq::Orbit o(frame->image, frame_spec);
       if (!applied) {
@@ -86,14 +97,18 @@ int main(int argc, char** argv) {
                                   scoring.tie_tolerance);
       }
       const cv::Mat& canonical = o.element(record.element);
-      if (have_pending) writer.write_encoded(pending, pending_format);
+      if (have_pending)
+        writer.write_encoded(pending, pending_format);
       pending_format = output.format_for(frame->format, canonical);
       eq::io::encode(canonical, {pending_format}, pending);
       have_pending = true;
-      if (records) records->write(eq::to_json(record).dump() + "\n");
+      if (records)
+        records->write(eq::to_json(record).dump() + "\n");
     }
-    if (records) records->commit();
-    if (have_pending) writer.write_encoded(pending, pending_format);
+    if (records)
+      records->commit();
+    if (have_pending)
+      writer.write_encoded(pending, pending_format);
     return 0;
   });
 }

@@ -26,8 +26,9 @@ int main(int argc, char** argv) {
 
   return eq::run_tool(app, argc, argv, [&] {
     if (index_path == "-") {
-      throw eq::UsageError("--index - would mix records with the images on standard output; "
-                           "name a file, or use -O DIR to get the index on standard output");
+      throw eq::UsageError(
+          "--index - would mix records with the images on standard output; "
+          "name a file, or use -O DIR to get the index on standard output");
     }
     const eq::OrbitSpec spec = orbit.spec();
     const eq::io::Limits limits = output.limits();
@@ -35,7 +36,8 @@ int main(int argc, char** argv) {
       throw eq::Error("the output folder " + eq::quote(out_dir) + " does not exist");
     }
     std::optional<eq::io::AtomicFile> index;
-    if (!index_path.empty()) index.emplace(index_path);
+    if (!index_path.empty())
+      index.emplace(index_path);
     eq::io::FrameReader reader(input, limits);
     eq::io::FrameWriter writer(stdout);
     while (auto frame = reader.next()) {
@@ -47,17 +49,20 @@ int main(int argc, char** argv) {
         line["frame"] = reader.frames_read();
         if (out_dir.empty()) {
           writer.write(element, options);
-          if (index) index->write(line.dump() + "\n");
+          if (index)
+            index->write(line.dump() + "\n");
           continue;
         }
         const std::string name = "orbit-" + std::to_string(reader.frames_read()) + "-" +
                                  std::to_string(i) + "." + eq::io::to_string(options.format);
-        eq::io::write_image_file((std::filesystem::path(out_dir) / name).string(), element, options);
+        eq::io::write_image_file((std::filesystem::path(out_dir) / name).string(), element,
+                                 options);
         line["path"] = name;
         eq::write_json_line(line);
       }
     }
-    if (index) index->commit();
+    if (index)
+      index->commit();
     return 0;
   });
 }

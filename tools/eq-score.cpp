@@ -21,15 +21,17 @@ int main(int argc, char** argv) {
   app.add_option("IMAGE", input, "input image or frame stream (- for stdin)");
 
   return eq::run_tool(app, argc, argv, [&] {
-    if (scoring.list) return (eq::ScorerOptions::print_list(), 0);
+    if (scoring.list)
+      return (eq::ScorerOptions::print_list(), 0);
     const eq::OrbitSpec spec = orbit.spec();
     auto scorer = scoring.make();
-    if (max_pixels < 1) throw eq::UsageError("--max-pixels must be at least 1");
+    if (max_pixels < 1)
+      throw eq::UsageError("--max-pixels must be at least 1");
     eq::io::FrameReader reader(input, {static_cast<std::uint64_t>(max_pixels)});
     while (auto frame = reader.next()) {
       const eq::Orbit o(frame->image, spec);
-      const auto record = eq::canonicalize(o, scorer->score(o), scorer->name(),
-                                           scoring.tie_tolerance);
+      const auto record =
+          eq::canonicalize(o, scorer->score(o), scorer->name(), scoring.tie_tolerance);
       nlohmann::json line = eq::to_json(record);
       line["frame"] = reader.frames_read();
       eq::write_json_line(line);

@@ -16,8 +16,10 @@ int compare_typed(const cv::Mat& a, const cv::Mat& b) {
     const T* ra = a.ptr<T>(y);
     const T* rb = b.ptr<T>(y);
     for (int i = 0; i < n; ++i) {
-      if (ra[i] < rb[i]) return -1;
-      if (rb[i] < ra[i]) return 1;
+      if (ra[i] < rb[i])
+        return -1;
+      if (rb[i] < ra[i])
+        return 1;
     }
   }
   return 0;
@@ -30,8 +32,10 @@ int compare_pixels(const cv::Mat& a, const cv::Mat& b) {
     throw Error("cannot compare images of different types or sizes");
   }
   switch (a.depth()) {
-    case CV_8U: return compare_typed<unsigned char>(a, b);
-    case CV_16U: return compare_typed<unsigned short>(a, b);
+    case CV_8U:
+      return compare_typed<unsigned char>(a, b);
+    case CV_16U:
+      return compare_typed<unsigned short>(a, b);
     case CV_32F: {
       // Floats are ordered by their bit patterns made monotonic, so that NaNs have a place too.
       cv::Mat ia(a.size(), CV_MAKETYPE(CV_32S, a.channels()));
@@ -42,8 +46,8 @@ int compare_pixels(const cv::Mat& a, const cv::Mat& b) {
           auto* out = dst.ptr<std::int32_t>(y);
           for (int i = 0; i < src.cols * src.channels(); ++i) {
             // Negative: -1 - magnitude bits, so that -0.0 (key -1) sorts below +0.0 (key 0).
-            out[i] = in[i] < 0 ? static_cast<std::int32_t>(0x7fffffffu - std::uint32_t(in[i]))
-                               : in[i];
+            out[i] =
+                in[i] < 0 ? static_cast<std::int32_t>(0x7fffffffu - std::uint32_t(in[i])) : in[i];
           }
         }
       };
@@ -51,7 +55,8 @@ int compare_pixels(const cv::Mat& a, const cv::Mat& b) {
       key(b, ib);
       return compare_typed<std::int32_t>(ia, ib);
     }
-    default: throw Error("cannot compare images of OpenCV depth " + std::to_string(a.depth()));
+    default:
+      throw Error("cannot compare images of OpenCV depth " + std::to_string(a.depth()));
   }
 }
 
@@ -61,7 +66,8 @@ Selection select_element(const Orbit& orbit, const std::vector<double>& scores,
   const double best = *std::max_element(scores.begin(), scores.end());
   Selection selection;
   for (int i = 0; i < orbit.size(); ++i) {
-    if (scores[static_cast<std::size_t>(i)] >= best - tie_tolerance) selection.tied.push_back(i);
+    if (scores[static_cast<std::size_t>(i)] >= best - tie_tolerance)
+      selection.tied.push_back(i);
   }
   selection.element = selection.tied.front();
   for (std::size_t k = 1; k < selection.tied.size(); ++k) {

@@ -7,30 +7,37 @@
 
 namespace eq {
 
-std::vector<std::string> canvas_policy_names() { return {"square", "keep", "diagonal"}; }
+std::vector<std::string> canvas_policy_names() {
+  return {"square", "keep", "diagonal"};
+}
 
 CanvasPolicy parse_canvas_policy(const std::string& name) {
-  if (name == "square") return CanvasPolicy::square;
-  if (name == "keep") return CanvasPolicy::keep;
-  if (name == "diagonal") return CanvasPolicy::diagonal;
+  if (name == "square")
+    return CanvasPolicy::square;
+  if (name == "keep")
+    return CanvasPolicy::keep;
+  if (name == "diagonal")
+    return CanvasPolicy::diagonal;
   throw UsageError("unknown canvas policy " + quote(name) +
-                   did_you_mean(name, canvas_policy_names()) +
-                   "; known: square, keep, diagonal");
+                   did_you_mean(name, canvas_policy_names()) + "; known: square, keep, diagonal");
 }
 
 std::string to_string(CanvasPolicy policy) {
   switch (policy) {
-    case CanvasPolicy::square: return "square";
-    case CanvasPolicy::keep: return "keep";
-    case CanvasPolicy::diagonal: return "diagonal";
+    case CanvasPolicy::square:
+      return "square";
+    case CanvasPolicy::keep:
+      return "keep";
+    case CanvasPolicy::diagonal:
+      return "diagonal";
   }
   return "square";
 }
 
 Canvas make_canvas(cv::Size input, CanvasPolicy policy) {
   if (input.width <= 0 || input.height <= 0) {
-    throw Error("an image of " + std::to_string(input.width) + "x" +
-                std::to_string(input.height) + " pixels has no canvas");
+    throw Error("an image of " + std::to_string(input.width) + "x" + std::to_string(input.height) +
+                " pixels has no canvas");
   }
   cv::Size size = input;
   if (policy == CanvasPolicy::square) {
@@ -45,7 +52,8 @@ Canvas make_canvas(cv::Size input, CanvasPolicy policy) {
 }
 
 cv::Mat place_on_canvas(const cv::Mat& image, const Canvas& canvas, double fill) {
-  if (canvas.size == image.size()) return image;
+  if (canvas.size == image.size())
+    return image;
   cv::Mat out(canvas.size, image.type(), cv::Scalar::all(fill));
   image.copyTo(out(cv::Rect(canvas.offset, image.size())));
   return out;

@@ -26,9 +26,9 @@ std::string to_string(CanvasPolicy policy);
 std::vector<std::string> canvas_policy_names();
 
 struct Canvas {
-  cv::Size input;     // W x H of the image
-  cv::Size size;      // the canvas
-  cv::Point offset;   // where the input's pixel (0, 0) lands on the canvas
+  cv::Size input;    // W x H of the image
+  cv::Size size;     // the canvas
+  cv::Point offset;  // where the input's pixel (0, 0) lands on the canvas
 
   // Input pixel -> canvas pixel (a pure translation).
   Affine2 placement() const { return Affine2::translation(offset.x, offset.y); }

@@ -16,7 +16,8 @@ std::string g_program_name = "eq";
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t j = 0; j <= b.size(); ++j)
+    row[j] = j;
   for (std::size_t i = 1; i <= a.size(); ++i) {
     std::size_t diagonal = row[0];
     row[0] = i;
@@ -35,7 +36,8 @@ bool close_stdout() {
   std::cout.flush();
   ok = ok && !std::cout.fail();
   int saved = errno;
-  if (std::fclose(stdout) != 0) ok = false;
+  if (std::fclose(stdout) != 0)
+    ok = false;
   if (!ok) {
     std::fprintf(stderr, "%s: writing output failed: %s\n", g_program_name.c_str(),
                  std::strerror(saved ? saved : errno));
@@ -45,7 +47,9 @@ bool close_stdout() {
 
 }  // namespace
 
-const std::string& program_name() { return g_program_name; }
+const std::string& program_name() {
+  return g_program_name;
+}
 
 void warn(const std::string& message) {
   std::fprintf(stderr, "%s: %s\n", g_program_name.c_str(), message.c_str());
@@ -109,7 +113,8 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<int()>& b
     warn(std::string("internal error: ") + e.what());
     return kExitTrouble;
   }
-  if (!close_stdout()) return kExitTrouble;
+  if (!close_stdout())
+    return kExitTrouble;
   return status;
 }
 

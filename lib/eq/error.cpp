@@ -2,6 +2,8 @@
 
 namespace eq {
 
-std::string quote(const std::string& name) { return "'" + name + "'"; }
+std::string quote(const std::string& name) {
+  return "'" + name + "'";
+}
 
 }  // namespace eq

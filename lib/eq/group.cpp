@@ -8,9 +8,10 @@
 namespace eq {
 
 Group Group::parse(const std::string& name) {
-  const std::string hint = " (expected C<N> or D<N>, N from 1 to " +
-                           std::to_string(kMaxRotations) + ", e.g. C4 or D4)";
-  if (name.size() < 2 || name.size() > 5) throw UsageError("unknown group " + quote(name) + hint);
+  const std::string hint =
+      " (expected C<N> or D<N>, N from 1 to " + std::to_string(kMaxRotations) + ", e.g. C4 or D4)";
+  if (name.size() < 2 || name.size() > 5)
+    throw UsageError("unknown group " + quote(name) + hint);
   const char kind = name[0];
   if (kind != 'C' && kind != 'c' && kind != 'D' && kind != 'd') {
     throw UsageError("unknown group " + quote(name) + hint);
@@ -22,7 +23,8 @@ Group Group::parse(const std::string& name) {
     }
     n = n * 10 + (name[i] - '0');
   }
-  if (n < 1 || n > kMaxRotations) throw UsageError("unknown group " + quote(name) + hint);
+  if (n < 1 || n > kMaxRotations)
+    throw UsageError("unknown group " + quote(name) + hint);
   return Group(kind == 'D' || kind == 'd', n);
 }
 
@@ -46,8 +48,7 @@ void Group::check_index(int index) const {
 
 GroupElement Group::element(int index) const {
   check_index(index);
-  return index < m_rotations ? GroupElement{index, false}
-                             : GroupElement{index - m_rotations, true};
+  return index < m_rotations ? GroupElement{index, false} : GroupElement{index - m_rotations, true};
 }
 
 int Group::index(GroupElement e) const {
@@ -68,7 +69,8 @@ int Group::compose(int a, int b) const {
 
 int Group::inverse(int a) const {
   const GroupElement x = element(a);
-  if (x.mirror) return a;  // every r^k f is a reflection: its own inverse
+  if (x.mirror)
+    return a;  // every r^k f is a reflection: its own inverse
   return index({(m_rotations - x.rotation) % m_rotations, false});
 }
 
@@ -76,15 +78,20 @@ double Group::angle(int index) const {
   return 2.0 * std::numbers::pi * element(index).rotation / m_rotations;
 }
 
-bool Group::quarter_turn(int index) const { return (4 * element(index).rotation) % m_rotations == 0; }
+bool Group::quarter_turn(int index) const {
+  return (4 * element(index).rotation) % m_rotations == 0;
+}
 
 int Group::quarter_turns(int index) const {
-  if (!quarter_turn(index)) throw Error("element " + std::to_string(index) + " of " + name() +
-                                        " is not a multiple of 90 degrees");
+  if (!quarter_turn(index))
+    throw Error("element " + std::to_string(index) + " of " + name() +
+                " is not a multiple of 90 degrees");
   return 4 * element(index).rotation / m_rotations;
 }
 
-bool Group::exact() const { return 4 % m_rotations == 0; }
+bool Group::exact() const {
+  return 4 % m_rotations == 0;
+}
 
 Eigen::Matrix2d Group::linear(int index) const {
   double c = 0.0;
@@ -101,7 +108,8 @@ Eigen::Matrix2d Group::linear(int index) const {
   }
   Eigen::Matrix2d rotation;
   rotation << c, s, -s, c;
-  if (element(index).mirror) rotation.col(0) = -rotation.col(0);  // R * diag(-1, 1)
+  if (element(index).mirror)
+    rotation.col(0) = -rotation.col(0);  // R * diag(-1, 1)
   return rotation;
 }
 

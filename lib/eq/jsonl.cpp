@@ -16,7 +16,8 @@ JsonLinesReader::JsonLinesReader(const std::string& path) {
     m_name = "standard input";
   } else {
     m_file = std::make_unique<std::ifstream>(path, std::ios::binary);
-    if (!*m_file) throw Error("cannot open " + quote(path) + ": " + std::strerror(errno));
+    if (!*m_file)
+      throw Error("cannot open " + quote(path) + ": " + std::strerror(errno));
     m_in = m_file.get();
     m_name = quote(path);
   }
@@ -32,10 +33,12 @@ std::optional<nlohmann::json> JsonLinesReader::next() {
       throw Error(m_name + " line " + std::to_string(m_line) + " is longer than " +
                   std::to_string(kMaxLineBytes) + " bytes");
     }
-    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (text.find_first_not_of(" \t\r") == std::string::npos)
+      continue;
     return parse_json(text, m_name + " line " + std::to_string(m_line));
   }
-  if (m_in->bad()) throw Error("reading " + m_name + " failed: " + std::strerror(errno));
+  if (m_in->bad())
+    throw Error("reading " + m_name + " failed: " + std::strerror(errno));
   return std::nullopt;
 }
 

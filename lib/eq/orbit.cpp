@@ -11,15 +11,20 @@ namespace {
 
 constexpr double kGridTolerance = 1e-9;
 
-bool near_integer(double v) { return std::abs(v - std::round(v)) <= kGridTolerance; }
+bool near_integer(double v) {
+  return std::abs(v - std::round(v)) <= kGridTolerance;
+}
 
-int rounded(double v) { return static_cast<int>(std::lround(v)); }
+int rounded(double v) {
+  return static_cast<int>(std::lround(v));
+}
 
 // Copies `source` into `target` (already filled) with its pixel (0, 0) at `shift`, clipped.
 void paste_shifted(const cv::Mat& source, cv::Mat& target, cv::Point shift) {
   const cv::Rect target_rect(cv::Point(0, 0), target.size());
   const cv::Rect placed = cv::Rect(shift, source.size()) & target_rect;
-  if (placed.empty()) return;
+  if (placed.empty())
+    return;
   source(cv::Rect(placed.tl() - shift, placed.size())).copyTo(target(placed));
 }
 
@@ -55,8 +60,10 @@ cv::Mat permute_grid(const cv::Mat& image, const Affine2& map, cv::Size size, do
 }  // namespace
 
 Interpolation parse_interpolation(const std::string& name) {
-  if (name == "bilinear") return Interpolation::bilinear;
-  if (name == "nearest") return Interpolation::nearest;
+  if (name == "bilinear")
+    return Interpolation::bilinear;
+  if (name == "nearest")
+    return Interpolation::nearest;
   throw UsageError("unknown interpolation " + quote(name) +
                    did_you_mean(name, {"bilinear", "nearest"}) + "; known: bilinear, nearest");
 }
@@ -71,19 +78,25 @@ bool is_grid_permutation(const Affine2& map) {
     int nonzero = 0;
     for (int c = 0; c < 2; ++c) {
       const double v = std::abs(l(r, c));
-      if (v > kGridTolerance && std::abs(v - 1.0) > kGridTolerance) return false;
-      if (v > 0.5) ++nonzero;
+      if (v > kGridTolerance && std::abs(v - 1.0) > kGridTolerance)
+        return false;
+      if (v > 0.5)
+        ++nonzero;
     }
-    if (nonzero != 1) return false;
+    if (nonzero != 1)
+      return false;
   }
   // Both rows on one column is singular, not a permutation.
-  if (std::abs(l(0, 0)) > 0.5 && std::abs(l(1, 0)) > 0.5) return false;
-  if (std::abs(l(0, 1)) > 0.5 && std::abs(l(1, 1)) > 0.5) return false;
+  if (std::abs(l(0, 0)) > 0.5 && std::abs(l(1, 0)) > 0.5)
+    return false;
+  if (std::abs(l(0, 1)) > 0.5 && std::abs(l(1, 1)) > 0.5)
+    return false;
   return near_integer(map.offset().x()) && near_integer(map.offset().y());
 }
 
 void check_actable(const cv::Mat& image) {
-  if (image.empty()) throw Error("the image is empty");
+  if (image.empty())
+    throw Error("the image is empty");
   const int depth = image.depth();
   if (depth != CV_8U && depth != CV_16U && depth != CV_32F) {
     throw Error("images must be 8-bit, 16-bit or 32-bit float, not OpenCV depth " +
@@ -103,7 +116,8 @@ ElementGeometry element_geometry(const OrbitSpec& spec, cv::Size input, int inde
 cv::Mat warp_image(const cv::Mat& image, const Affine2& map, cv::Size size,
                    Interpolation interpolation, double fill) {
   check_actable(image);
-  if (is_grid_permutation(map)) return permute_grid(image, map, size, fill);
+  if (is_grid_permutation(map))
+    return permute_grid(image, map, size, fill);
   cv::Mat out;
   const int flags = interpolation == Interpolation::nearest ? cv::INTER_NEAREST : cv::INTER_LINEAR;
   cv::warpAffine(image, out, cv::Mat(map.to_cv()), size, flags, cv::BORDER_CONSTANT,
@@ -131,7 +145,8 @@ cv::Mat act_on_canvas(const cv::Mat& canvas_image, const OrbitSpec& spec, const 
                       int index) {
   const Affine2 turn = Affine2::about(spec.group.linear(index), canvas.centre());
   cv::Mat out = warp_image(canvas_image, turn, canvas.size, spec.interpolation, spec.fill);
-  if (spec.disk_mask && !is_grid_permutation(turn)) apply_disk_mask(out, spec.fill);
+  if (spec.disk_mask && !is_grid_permutation(turn))
+    apply_disk_mask(out, spec.fill);
   return out;
 }
 
@@ -140,16 +155,19 @@ Orbit::Orbit(const cv::Mat& image, const OrbitSpec& spec)
   check_actable(image);
   m_canvas_image = place_on_canvas(image, m_canvas, spec.fill);
   if (spec.disk_mask) {
-    if (m_canvas_image.data == image.data) m_canvas_image = m_canvas_image.clone();
+    if (m_canvas_image.data == image.data)
+      m_canvas_image = m_canvas_image.clone();
     apply_disk_mask(m_canvas_image, spec.fill);
   }
   m_elements.resize(static_cast<std::size_t>(size()));
 }
 
 const cv::Mat& Orbit::element(int index) const {
-  if (index == 0) return m_canvas_image;
+  if (index == 0)
+    return m_canvas_image;
   auto& slot = m_elements.at(static_cast<std::size_t>(index));
-  if (!slot) slot = act_on_canvas(m_canvas_image, m_spec, m_canvas, index);
+  if (!slot)
+    slot = act_on_canvas(m_canvas_image, m_spec, m_canvas, index);
   return *slot;
 }
 

@@ -60,7 +60,9 @@ class Orbit {
   // The input on the canvas: element 0.
   const cv::Mat& canvas_image() const { return m_canvas_image; }
 
-  ElementGeometry geometry(int index) const { return element_geometry(m_spec, m_canvas.input, index); }
+  ElementGeometry geometry(int index) const {
+    return element_geometry(m_spec, m_canvas.input, index);
+  }
   // Element `index`, made on first use and kept.
   const cv::Mat& element(int index) const;
 

@@ -16,55 +16,61 @@ namespace {
 
 using nlohmann::json;
 
-const char* const kKnownKeys[] = {
-    "group",          "element", "g_est",  "angle",  "angle_deg", "mirror",
-    "input_size",     "canonical_size",    "canvas", "fill",      "interpolation",
-    "disk_mask",      "exact",   "to_canonical",     "from_canonical",
-    "scorer",         "scores",  "margin", "ambiguous",           "tie_tolerance"};
+const char* const kKnownKeys[] = {"group",     "element",      "g_est",          "angle",
+                                  "angle_deg", "mirror",       "input_size",     "canonical_size",
+                                  "canvas",    "fill",         "interpolation",  "disk_mask",
+                                  "exact",     "to_canonical", "from_canonical", "scorer",
+                                  "scores",    "margin",       "ambiguous",      "tie_tolerance"};
 
-json size_json(cv::Size s) { return json::array({s.width, s.height}); }
+json size_json(cv::Size s) {
+  return json::array({s.width, s.height});
+}
 
 json matrix_json(const Affine2& a) {
   Eigen::Matrix<double, 2, 3> r = a.rows();
   r = r.unaryExpr([](double v) { return v == 0.0 ? 0.0 : v; });  // no "-0.0" in records
-  return json::array({json::array({r(0, 0), r(0, 1), r(0, 2)}),
-                      json::array({r(1, 0), r(1, 1), r(1, 2)})});
+  return json::array(
+      {json::array({r(0, 0), r(0, 1), r(0, 2)}), json::array({r(1, 0), r(1, 1), r(1, 2)})});
 }
 
 const json& require(const json& j, const char* key) {
   auto it = j.find(key);
-  if (it == j.end()) throw Error(std::string("the transform record has no \"") + key + "\"");
+  if (it == j.end())
+    throw Error(std::string("the transform record has no \"") + key + "\"");
   return *it;
 }
 
 [[noreturn]] void bad(const char* key, const std::string& expected, const json& got) {
-  throw Error(std::string("the transform record's \"") + key + "\" must be " + expected +
-              ", not " + got.dump());
+  throw Error(std::string("the transform record's \"") + key + "\" must be " + expected + ", not " +
+              got.dump());
 }
 
 double number(const json& j, const char* key) {
   const json& v = require(j, key);
-  if (!v.is_number()) bad(key, "a number", v);
+  if (!v.is_number())
+    bad(key, "a number", v);
   return v.get<double>();
 }
 
 bool boolean(const json& j, const char* key) {
   const json& v = require(j, key);
-  if (!v.is_boolean()) bad(key, "true or false", v);
+  if (!v.is_boolean())
+    bad(key, "true or false", v);
   return v.get<bool>();
 }
 
 std::string text(const json& j, const char* key) {
   const json& v = require(j, key);
-  if (!v.is_string()) bad(key, "a string", v);
+  if (!v.is_string())
+    bad(key, "a string", v);
   return v.get<std::string>();
 }
 
 cv::Size size_of(const json& j, const char* key) {
   const json& v = require(j, key);
   if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer() ||
-      v[0].get<long long>() < 1 || v[1].get<long long>() < 1 ||
-      v[0].get<long long>() > (1 << 20) || v[1].get<long long>() > (1 << 20)) {
+      v[0].get<long long>() < 1 || v[1].get<long long>() < 1 || v[0].get<long long>() > (1 << 20) ||
+      v[1].get<long long>() > (1 << 20)) {
     bad(key, "[width, height] in positive integers", v);
   }
   return {v[0].get<int>(), v[1].get<int>()};
@@ -73,10 +79,12 @@ cv::Size size_of(const json& j, const char* key) {
 Affine2 matrix_of(const json& j, const char* key) {
   const json& v = require(j, key);
   Eigen::Matrix<double, 2, 3> rows;
-  if (!v.is_array() || v.size() != 2) bad(key, "[[a, b, c], [d, e, f]]", v);
+  if (!v.is_array() || v.size() != 2)
+    bad(key, "[[a, b, c], [d, e, f]]", v);
   for (int r = 0; r < 2; ++r) {
     const json& row = v[r];
-    if (!row.is_array() || row.size() != 3) bad(key, "[[a, b, c], [d, e, f]]", v);
+    if (!row.is_array() || row.size() != 3)
+      bad(key, "[[a, b, c], [d, e, f]]", v);
     for (int c = 0; c < 3; ++c) {
       if (!row[c].is_number() || !std::isfinite(row[c].get<double>())) {
         bad(key, "[[a, b, c], [d, e, f]] of finite numbers", v);
@@ -126,28 +134,30 @@ json to_json(const TransformRecord& r) {
   j["ambiguous"] = r.ambiguous;
   j["tie_tolerance"] = r.tie_tolerance;
   for (const auto& [key, value] : r.extra.items()) {
-    if (!j.contains(key)) j[key] = value;
+    if (!j.contains(key))
+      j[key] = value;
   }
   return j;
 }
 
 TransformRecord record_from_json(const json& j) {
-  if (!j.is_object()) throw Error("a transform record must be a JSON object, not " + j.dump());
+  if (!j.is_object())
+    throw Error("a transform record must be a JSON object, not " + j.dump());
   TransformRecord r;
   r.spec.group = Group::parse(text(j, "group"));
   const json& element = require(j, "element");
   if (!element.is_number_integer() || element.get<long long>() < 0 ||
       element.get<long long>() >= r.spec.group.order()) {
-    bad("element", "an index of " + r.spec.group.name() + " (0 to " +
-                       std::to_string(r.spec.group.order() - 1) + ")",
+    bad("element",
+        "an index of " + r.spec.group.name() + " (0 to " +
+            std::to_string(r.spec.group.order() - 1) + ")",
         element);
   }
   r.element = element.get<int>();
   r.spec.canvas = parse_canvas_policy(text(j, "canvas"));
   r.spec.fill = number(j, "fill");
-  r.spec.interpolation =
-      j.contains("interpolation") ? parse_interpolation(text(j, "interpolation"))
-                                  : Interpolation::bilinear;
+  r.spec.interpolation = j.contains("interpolation") ? parse_interpolation(text(j, "interpolation"))
+                                                     : Interpolation::bilinear;
   r.spec.disk_mask = j.contains("disk_mask") ? boolean(j, "disk_mask") : false;
   r.input_size = size_of(j, "input_size");
   r.canonical_size = size_of(j, "canonical_size");
@@ -156,27 +166,36 @@ TransformRecord record_from_json(const json& j) {
   r.from_canonical = matrix_of(j, "from_canonical");
   const double mismatch = (r.to_canonical * r.from_canonical).distance(Affine2());
   if (mismatch > 1e-6) {
-    throw Error("the transform record's \"from_canonical\" is not the inverse of \"to_canonical\""
-                " (off by " + std::to_string(mismatch) + ")");
+    throw Error(
+        "the transform record's \"from_canonical\" is not the inverse of \"to_canonical\""
+        " (off by " +
+        std::to_string(mismatch) + ")");
   }
-  if (j.contains("scorer") && j["scorer"].is_string()) r.scorer = j["scorer"].get<std::string>();
+  if (j.contains("scorer") && j["scorer"].is_string())
+    r.scorer = j["scorer"].get<std::string>();
   if (j.contains("scores")) {
     const json& s = j["scores"];
-    if (!s.is_array()) bad("scores", "an array of numbers", s);
+    if (!s.is_array())
+      bad("scores", "an array of numbers", s);
     for (const auto& v : s) {
-      if (!v.is_number()) bad("scores", "an array of numbers", s);
+      if (!v.is_number())
+        bad("scores", "an array of numbers", s);
       r.scores.push_back(v.get<double>());
     }
   }
-  if (j.contains("margin") && j["margin"].is_number()) r.margin = j["margin"].get<double>();
-  if (j.contains("ambiguous") && j["ambiguous"].is_boolean()) r.ambiguous = j["ambiguous"];
+  if (j.contains("margin") && j["margin"].is_number())
+    r.margin = j["margin"].get<double>();
+  if (j.contains("ambiguous") && j["ambiguous"].is_boolean())
+    r.ambiguous = j["ambiguous"];
   if (j.contains("tie_tolerance") && j["tie_tolerance"].is_number()) {
     r.tie_tolerance = j["tie_tolerance"];
   }
   for (const auto& [key, value] : j.items()) {
     bool known = false;
-    for (const char* k : kKnownKeys) known = known || key == k;
-    if (!known) r.extra[key] = value;
+    for (const char* k : kKnownKeys)
+      known = known || key == k;
+    if (!known)
+      r.extra[key] = value;
   }
   return r;
 }
@@ -187,8 +206,8 @@ json parse_json(const std::string& text_in, const std::string& source) {
   } catch (const json::parse_error& e) {
     std::string what = e.what();
     const auto pos = what.find("parse error");
-    throw Error(source + " is not valid JSON: " +
-                (pos == std::string::npos ? what : what.substr(pos)));
+    throw Error(source +
+                " is not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
   }
 }
 
@@ -198,7 +217,8 @@ TransformRecord read_record_file(const std::string& path) {
     content.assign(std::istreambuf_iterator<char>(std::cin), {});
   } else {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error("cannot open transform " + quote(path) + ": " + std::strerror(errno));
+    if (!in)
+      throw Error("cannot open transform " + quote(path) + ": " + std::strerror(errno));
     content.assign(std::istreambuf_iterator<char>(in), {});
   }
   const std::string name = path == "-" ? "the transform on standard input" : quote(path);
@@ -207,7 +227,8 @@ TransformRecord read_record_file(const std::string& path) {
   } catch (const UsageError& e) {
     throw Error(name + ": " + e.what());
   } catch (const Error& e) {
-    if (std::string(e.what()).rfind(name, 0) == 0) throw;
+    if (std::string(e.what()).rfind(name, 0) == 0)
+      throw;
     throw Error(name + ": " + e.what());
   }
 }

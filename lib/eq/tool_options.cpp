@@ -16,14 +16,16 @@ void OrbitOptions::add_to(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--interp", interpolation, "bilinear or nearest, for inexact elements")
       ->capture_default_str();
-  app.add_flag("--disk-mask", disk_mask, "fill everything outside the disk inscribed in the canvas");
+  app.add_flag("--disk-mask", disk_mask,
+               "fill everything outside the disk inscribed in the canvas");
 }
 
 OrbitSpec OrbitOptions::spec() const {
   OrbitSpec s;
   s.group = Group::parse(group);
   s.canvas = parse_canvas_policy(canvas);
-  if (!std::isfinite(fill)) throw UsageError("--fill must be a finite number");
+  if (!std::isfinite(fill))
+    throw UsageError("--fill must be a finite number");
   s.fill = fill;
   s.interpolation = parse_interpolation(interpolation);
   s.disk_mask = disk_mask;
@@ -53,13 +55,14 @@ void ScorerOptions::print_list() {
 
 void OutputOptions::add_to(CLI::App& app) {
   app.add_option("-o,--format", format, "output image format: png, jpeg, pnm, pam or pfm");
-  app.add_option("--max-pixels", max_pixels, "refuse frames of more pixels")
-      ->capture_default_str();
+  app.add_option("--max-pixels", max_pixels, "refuse frames of more pixels")->capture_default_str();
 }
 
 io::Limits OutputOptions::limits() const {
-  if (!format.empty()) io::parse_format(format);
-  if (max_pixels < 1) throw UsageError("--max-pixels must be at least 1");
+  if (!format.empty())
+    io::parse_format(format);
+  if (max_pixels < 1)
+    throw UsageError("--max-pixels must be at least 1");
   io::Limits l;
   l.max_pixels = static_cast<std::uint64_t>(max_pixels);
   return l;

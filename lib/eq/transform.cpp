@@ -54,7 +54,8 @@ Eigen::Vector2d Affine2::apply_vector(const Eigen::Vector2d& vector) const {
 
 double Affine2::rotation_angle() const {
   Eigen::Matrix2d a = linear();
-  if (mirrors()) a = a * Eigen::DiagonalMatrix<double, 2>(-1.0, 1.0);
+  if (mirrors())
+    a = a * Eigen::DiagonalMatrix<double, 2>(-1.0, 1.0);
   // With y down, a CCW turn by t is [[cos t, sin t], [-sin t, cos t]].
   const double t = std::atan2(-a(1, 0), a(0, 0));
   // atan2(-0.0, -1) is -pi: a half turn whose matrix holds a +0.0 below the diagonal (an
@@ -63,8 +64,8 @@ double Affine2::rotation_angle() const {
 }
 
 cv::Matx23d Affine2::to_cv() const {
-  return cv::Matx23d(m_matrix(0, 0), m_matrix(0, 1), m_matrix(0, 2), m_matrix(1, 0),
-                     m_matrix(1, 1), m_matrix(1, 2));
+  return cv::Matx23d(m_matrix(0, 0), m_matrix(0, 1), m_matrix(0, 2), m_matrix(1, 0), m_matrix(1, 1),
+                     m_matrix(1, 2));
 }
 
 double Affine2::distance(const Affine2& other) const {

@@ -29,9 +29,11 @@ int oracle_compare_typed(const cv::Mat& a, const cv::Mat& b) {
           const auto bits = std::bit_cast<std::int32_t>(f);
           return bits < 0 ? -(bits & 0x7fffffff) - 1 : bits;
         };
-        if (key(x) != key(z)) return key(x) < key(z) ? -1 : 1;
+        if (key(x) != key(z))
+          return key(x) < key(z) ? -1 : 1;
       } else {
-        if (x != z) return x < z ? -1 : 1;
+        if (x != z)
+          return x < z ? -1 : 1;
       }
     }
   }
@@ -40,13 +42,18 @@ int oracle_compare_typed(const cv::Mat& a, const cv::Mat& b) {
 
 int oracle_compare(const cv::Mat& a, const cv::Mat& b) {
   switch (a.depth()) {
-    case CV_8U: return oracle_compare_typed<unsigned char>(a, b);
-    case CV_16U: return oracle_compare_typed<unsigned short>(a, b);
-    default: return oracle_compare_typed<float>(a, b);
+    case CV_8U:
+      return oracle_compare_typed<unsigned char>(a, b);
+    case CV_16U:
+      return oracle_compare_typed<unsigned short>(a, b);
+    default:
+      return oracle_compare_typed<float>(a, b);
   }
 }
 
-int sign(int v) { return (v > 0) - (v < 0); }
+int sign(int v) {
+  return (v > 0) - (v < 0);
+}
 
 TEST(ComparePixels, IsNumericLexicographicOrder) {
   for (int type : {CV_8UC1, CV_8UC3, CV_16UC1, CV_16UC4, CV_32FC1, CV_32FC3}) {
@@ -58,9 +65,11 @@ TEST(ComparePixels, IsNumericLexicographicOrder) {
         const cv::Mat other = test::random_image({3, 2}, type, seed + 1000);
         const int row = int(seed % 2);
         const std::size_t at = (seed * 7) % std::size_t(3 * a.channels());
-        std::memcpy(b.ptr(row) + at * a.elemSize1(), other.ptr(row) + at * a.elemSize1(), a.elemSize1());
+        std::memcpy(b.ptr(row) + at * a.elemSize1(), other.ptr(row) + at * a.elemSize1(),
+                    a.elemSize1());
       }
-      EXPECT_EQ(sign(compare_pixels(a, b)), oracle_compare(a, b)) << "type " << type << " seed " << seed;
+      EXPECT_EQ(sign(compare_pixels(a, b)), oracle_compare(a, b))
+          << "type " << type << " seed " << seed;
       EXPECT_EQ(sign(compare_pixels(b, a)), -oracle_compare(a, b));
       EXPECT_EQ(compare_pixels(a, a), 0);
     }
@@ -79,8 +88,9 @@ TEST(ComparePixels, SixteenBitIsNumericNotBytes) {
 }
 
 TEST(ComparePixels, FloatsHaveATotalOrder) {
-  const float values[] = {-std::numeric_limits<float>::infinity(), -2.5f, -1e-30f, -0.0f, 0.0f,
-                          1e-30f, 1.0f, 3.0e38f, std::numeric_limits<float>::infinity()};
+  const float values[] = {
+      -std::numeric_limits<float>::infinity(), -2.5f, -1e-30f, -0.0f, 0.0f, 1e-30f, 1.0f, 3.0e38f,
+      std::numeric_limits<float>::infinity()};
   for (float x : values) {
     for (float z : values) {
       const cv::Mat a(1, 1, CV_32FC1, cv::Scalar(x));
@@ -93,14 +103,17 @@ TEST(ComparePixels, FloatsHaveATotalOrder) {
   }
 }
 
-std::vector<double> moments_scores(const Orbit& orbit) { return MomentsScorer().score(orbit); }
+std::vector<double> moments_scores(const Orbit& orbit) {
+  return MomentsScorer().score(orbit);
+}
 
 void expect_all_tied_and_invariant(const cv::Mat& image, const std::string& group_name) {
   SCOPED_TRACE(group_name + " on " + std::to_string(image.cols) + "x" + std::to_string(image.rows));
   const OrbitSpec spec = test::make_spec(group_name);
   const Orbit orbit(image, spec);
   const std::vector<double> scores = moments_scores(orbit);
-  for (double s : scores) EXPECT_EQ(s, scores[0]);
+  for (double s : scores)
+    EXPECT_EQ(s, scores[0]);
   const test::Canonical c = test::canon(image, spec);
   if (spec.group.order() > 1) {
     EXPECT_TRUE(c.record.ambiguous);
@@ -108,7 +121,8 @@ void expect_all_tied_and_invariant(const cv::Mat& image, const std::string& grou
     EXPECT_EQ(*c.record.margin, 0.0);
   }
   // The winner is a lexicographically smallest element image (by the oracle order).
-  for (int i = 0; i < orbit.size(); ++i) EXPECT_LE(oracle_compare(c.image, orbit.element(i)), 0);
+  for (int i = 0; i < orbit.size(); ++i)
+    EXPECT_LE(oracle_compare(c.image, orbit.element(i)), 0);
   for (int g = 0; g < spec.group.order(); ++g) {
     const cv::Mat turned = test::oracle_exact(image, spec.group, g);
     const test::Canonical cg = test::canon(turned, spec);
@@ -126,7 +140,8 @@ cv::Mat plus_sign(int side) {
 cv::Mat checkerboard(int side) {
   cv::Mat m(side, side, CV_8UC3);
   for (int y = 0; y < side; ++y)
-    for (int x = 0; x < side; ++x) m.at<cv::Vec3b>(y, x) = (x + y) % 2 ? cv::Vec3b(250, 5, 9) : cv::Vec3b(3, 4, 5);
+    for (int x = 0; x < side; ++x)
+      m.at<cv::Vec3b>(y, x) = (x + y) % 2 ? cv::Vec3b(250, 5, 9) : cv::Vec3b(3, 4, 5);
   return m;
 }
 
@@ -147,15 +162,17 @@ cv::Mat centrally_symmetric(cv::Size size, int type, unsigned seed) {
 cv::Mat d4_symmetric(int side, unsigned seed) {
   const cv::Mat r = test::random_image({side, side}, CV_8UC1, seed);
   cv::Mat m = r.clone();
-  for (int i = 1; i < 8; ++i) cv::max(m, test::oracle_exact(r, Group::parse("D4"), i), m);
+  for (int i = 1; i < 8; ++i)
+    cv::max(m, test::oracle_exact(r, Group::parse("D4"), i), m);
   return m;
 }
 
 TEST(TieRule, SymmetricImagesTieAndStayInvariant) {
   for (const char* group : {"C2", "C4", "D4", "D2", "D1"}) {
     expect_all_tied_and_invariant(cv::Mat(1, 1, CV_8UC3, cv::Scalar(9, 8, 7)), group);
-    expect_all_tied_and_invariant(cv::Mat(6, 4, CV_8UC1, cv::Scalar(77)), group);  // uniform, padded
-    expect_all_tied_and_invariant(cv::Mat(5, 5, CV_16UC1, cv::Scalar(0)), group);   // no mass at all
+    expect_all_tied_and_invariant(cv::Mat(6, 4, CV_8UC1, cv::Scalar(77)),
+                                  group);  // uniform, padded
+    expect_all_tied_and_invariant(cv::Mat(5, 5, CV_16UC1, cv::Scalar(0)), group);  // no mass at all
     expect_all_tied_and_invariant(plus_sign(7), group);
     expect_all_tied_and_invariant(checkerboard(9), group);
     expect_all_tied_and_invariant(d4_symmetric(8, 1), group);
@@ -202,7 +219,8 @@ TEST(TieRule, OnlyCandidatesWithinTheToleranceCompete) {
   const Orbit orbit(image, test::make_spec("D4"));
   // The oracle's order of the eight element images.
   std::vector<int> order(8);
-  for (int i = 0; i < 8; ++i) order[std::size_t(i)] = i;
+  for (int i = 0; i < 8; ++i)
+    order[std::size_t(i)] = i;
   std::stable_sort(order.begin(), order.end(), [&](int x, int y) {
     return oracle_compare(orbit.element(x), orbit.element(y)) < 0;
   });
@@ -213,7 +231,8 @@ TEST(TieRule, OnlyCandidatesWithinTheToleranceCompete) {
       const bool in = ((trial >> (i % 6)) & 1) != 0 || i == trial % 8;
       // Tied candidates within 1e-10 of the best; the others clearly below.
       scores[std::size_t(i)] = in ? 0.5 - 1e-10 * ((i * 7) % 3) : 0.1 * (i % 4);
-      if (in) tied.push_back(i);
+      if (in)
+        tied.push_back(i);
     }
     int expected = -1;
     for (int i : order) {

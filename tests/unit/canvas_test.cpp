@@ -27,7 +27,8 @@ TEST(Canvas, ParsesPolicies) {
   EXPECT_EQ(parse_canvas_policy("square"), CanvasPolicy::square);
   EXPECT_EQ(parse_canvas_policy("keep"), CanvasPolicy::keep);
   EXPECT_EQ(parse_canvas_policy("diagonal"), CanvasPolicy::diagonal);
-  for (CanvasPolicy p : kPolicies) EXPECT_EQ(parse_canvas_policy(to_string(p)), p);
+  for (CanvasPolicy p : kPolicies)
+    EXPECT_EQ(parse_canvas_policy(to_string(p)), p);
   EXPECT_EQ(canvas_policy_names(), (std::vector<std::string>{"square", "keep", "diagonal"}));
   try {
     parse_canvas_policy("sqare");
@@ -61,9 +62,9 @@ TEST(Canvas, SizesAndOffsetsMatchTheConventions) {
   EXPECT_EQ(make_canvas({3, 5}, CanvasPolicy::square).offset, cv::Point(1, 0));
   EXPECT_EQ(make_canvas({320, 160}, CanvasPolicy::square).offset, cv::Point(0, 80));
   EXPECT_EQ(make_canvas({225, 224}, CanvasPolicy::square).offset, cv::Point(0, 0));  // floor(1/2)
-  EXPECT_EQ(make_canvas({3, 4}, CanvasPolicy::diagonal).size, cv::Size(5, 5));      // exactly 5
-  EXPECT_EQ(make_canvas({2, 2}, CanvasPolicy::diagonal).size, cv::Size(3, 3));      // 2.83 -> 3
-  EXPECT_EQ(make_canvas({1, 1}, CanvasPolicy::diagonal).size, cv::Size(2, 2));      // 1.41 -> 2
+  EXPECT_EQ(make_canvas({3, 4}, CanvasPolicy::diagonal).size, cv::Size(5, 5));       // exactly 5
+  EXPECT_EQ(make_canvas({2, 2}, CanvasPolicy::diagonal).size, cv::Size(3, 3));       // 2.83 -> 3
+  EXPECT_EQ(make_canvas({1, 1}, CanvasPolicy::diagonal).size, cv::Size(2, 2));       // 1.41 -> 2
 }
 
 // On the diagonal canvas no input pixel centre leaves the canvas under any rotation about the
@@ -78,8 +79,9 @@ TEST(Canvas, DiagonalCanvasHoldsEveryRotation) {
       for (int degree = 0; degree < 360; ++degree) {
         const double t = degree * std::numbers::pi / 180.0;
         const Eigen::Vector2d d = p - centre;
-        const Eigen::Vector2d q = centre + Eigen::Vector2d(std::cos(t) * d.x() + std::sin(t) * d.y(),
-                                                           -std::sin(t) * d.x() + std::cos(t) * d.y());
+        const Eigen::Vector2d q =
+            centre + Eigen::Vector2d(std::cos(t) * d.x() + std::sin(t) * d.y(),
+                                     -std::sin(t) * d.x() + std::cos(t) * d.y());
         EXPECT_GE(q.x(), -0.5 - 1e-9);
         EXPECT_GE(q.y(), -0.5 - 1e-9);
         EXPECT_LE(q.x(), c.size.width - 0.5 + 1e-9);
@@ -113,7 +115,8 @@ TEST(Canvas, PlacesTheImagePixelByPixel) {
   }
   // A canvas of the image's own size returns the image (no copy).
   const cv::Mat square = test::random_image({4, 4}, CV_8UC3, 1);
-  EXPECT_EQ(place_on_canvas(square, make_canvas({4, 4}, CanvasPolicy::square), 0).data, square.data);
+  EXPECT_EQ(place_on_canvas(square, make_canvas({4, 4}, CanvasPolicy::square), 0).data,
+            square.data);
 }
 
 }  // namespace

@@ -28,8 +28,8 @@ std::vector<Group> small_groups() {
 }
 
 std::vector<Group> big_groups() {
-  return {Group(false, 17), Group(true, 17), Group(false, 100), Group(true, 64),
-          Group(false, 360), Group(true, 360)};
+  return {Group(false, 17), Group(true, 17),   Group(false, 100),
+          Group(true, 64),  Group(false, 360), Group(true, 360)};
 }
 
 // The conventions' matrix, written independently: R(t) F^m with R(t) = [[cos t, sin t],
@@ -51,11 +51,14 @@ Eigen::Matrix2d oracle_linear(bool dihedral, int n, int index) {
   Eigen::Matrix2d r;
   r << c, s, -s, c;
   Eigen::Matrix2d f = Eigen::Matrix2d::Identity();
-  if (e.mirror) f(0, 0) = -1.0;
+  if (e.mirror)
+    f(0, 0) = -1.0;
   return r * f;
 }
 
-double max_abs(const Eigen::Matrix2d& m) { return m.cwiseAbs().maxCoeff(); }
+double max_abs(const Eigen::Matrix2d& m) {
+  return m.cwiseAbs().maxCoeff();
+}
 
 TEST(Group, ParsesNames) {
   EXPECT_EQ(Group::parse("C4").order(), 4);
@@ -75,8 +78,8 @@ TEST(Group, ParsesNames) {
 }
 
 TEST(Group, RejectsMalformedNamesNamingThem) {
-  for (const char* bad : {"", "C", "D", "4", "E4", "C-1", "C+4", "C4.0", "C 4", " C4", "C4 ",
-                          "C4x", "CC4", "C1000", "C99999", "D0", "SO2", "c-4", "C٤"}) {
+  for (const char* bad : {"", "C", "D", "4", "E4", "C-1", "C+4", "C4.0", "C 4", " C4", "C4 ", "C4x",
+                          "CC4", "C1000", "C99999", "D0", "SO2", "c-4", "C٤"}) {
     try {
       Group::parse(bad);
       ADD_FAILURE() << "accepted '" << bad << "'";
@@ -96,7 +99,8 @@ TEST(Group, NamesRoundTrip) {
     EXPECT_EQ(Group::parse(g.name()), g);
     EXPECT_EQ(g.order(), g.dihedral() ? 2 * g.rotations() : g.rotations());
   }
-  for (const Group& g : big_groups()) EXPECT_EQ(Group::parse(g.name()), g);
+  for (const Group& g : big_groups())
+    EXPECT_EQ(Group::parse(g.name()), g);
 }
 
 TEST(Group, ElementOrderIsEscnn) {
@@ -164,7 +168,8 @@ TEST(Group, ExactGroupsAreTheQuarterTurnGroups) {
   for (const Group& g : small_groups()) {
     EXPECT_EQ(g.exact(), exact_n.count(g.rotations()) == 1) << g.name();
     bool all_quarter = true;
-    for (int i = 0; i < g.order(); ++i) all_quarter = all_quarter && g.quarter_turn(i);
+    for (int i = 0; i < g.order(); ++i)
+      all_quarter = all_quarter && g.quarter_turn(i);
     EXPECT_EQ(g.exact(), all_quarter) << g.name();
   }
   // C8 and D12 have exact elements too: the multiples of 90 degrees.
@@ -258,15 +263,18 @@ void check_group_axioms(const Group& g, bool all_triples) {
   }
   // Faithful: distinct elements act by distinct matrices.
   for (int a = 0; a < n; ++a)
-    for (int b = a + 1; b < n; ++b) EXPECT_GT(max_abs(g.linear(a) - g.linear(b)), 1e-9);
+    for (int b = a + 1; b < n; ++b)
+      EXPECT_GT(max_abs(g.linear(a) - g.linear(b)), 1e-9);
 }
 
 TEST(Group, AxiomsOfSmallGroups) {
-  for (const Group& g : small_groups()) check_group_axioms(g, true);
+  for (const Group& g : small_groups())
+    check_group_axioms(g, true);
 }
 
 TEST(Group, AxiomsOfBigGroups) {
-  for (const Group& g : big_groups()) check_group_axioms(g, false);
+  for (const Group& g : big_groups())
+    check_group_axioms(g, false);
 }
 
 // The defining relations of D<N>: r^N = e, f^2 = e, f r f = r^-1.
@@ -276,12 +284,14 @@ TEST(Group, DihedralRelations) {
     const int r = n == 1 ? 0 : 1;
     const int f = n;
     int power = 0;
-    for (int k = 0; k < n; ++k) power = g.compose(r, power);
+    for (int k = 0; k < n; ++k)
+      power = g.compose(r, power);
     EXPECT_EQ(power, 0);
     EXPECT_EQ(g.compose(f, f), 0);
     EXPECT_EQ(g.compose(f, g.compose(r, f)), g.inverse(r));
     // r^k f = f r^-k.
-    for (int k = 0; k < n; ++k) EXPECT_EQ(g.compose(k, f), g.compose(f, g.inverse(k)));
+    for (int k = 0; k < n; ++k)
+      EXPECT_EQ(g.compose(k, f), g.compose(f, g.inverse(k)));
   }
 }
 
@@ -291,7 +301,8 @@ TEST(Group, CyclicIsTheRotationSubgroupOfDihedral) {
     const Group c(false, n);
     const Group d(true, n);
     for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) EXPECT_EQ(c.compose(a, b), d.compose(a, b));
+      for (int b = 0; b < n; ++b)
+        EXPECT_EQ(c.compose(a, b), d.compose(a, b));
   }
 }
 

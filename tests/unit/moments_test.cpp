@@ -30,7 +30,8 @@ OracleMoments oracle_moments(const cv::Mat& image) {
     for (int y = 0; y < image.rows; ++y)
       for (int x = 0; x < image.cols * ch; ++x) {
         const float v = image.ptr<float>(y)[x];
-        if (std::isfinite(v)) largest = std::max(largest, double(std::fabs(v)));
+        if (std::isfinite(v))
+          largest = std::max(largest, double(std::fabs(v)));
       }
   }
   OracleMoments m;
@@ -40,11 +41,16 @@ OracleMoments oracle_moments(const cv::Mat& image) {
       for (int c = 0; c < ch; ++c) {
         const int k = x * ch + c;
         switch (image.depth()) {
-          case CV_8U: v += image.ptr<unsigned char>(y)[k]; break;
-          case CV_16U: v += image.ptr<unsigned short>(y)[k]; break;
+          case CV_8U:
+            v += image.ptr<unsigned char>(y)[k];
+            break;
+          case CV_16U:
+            v += image.ptr<unsigned short>(y)[k];
+            break;
           default: {
             const float f = image.ptr<float>(y)[k];
-            if (largest > 0 && std::isfinite(f)) v += std::lround(double(f) * (16777216.0 / largest));
+            if (largest > 0 && std::isfinite(f))
+              v += std::lround(double(f) * (16777216.0 / largest));
           }
         }
       }
@@ -91,7 +97,8 @@ TEST(Moments, DirectionIsUpTurnedByHalfTheMirrorSpacing) {
 // along u, in canvas widths (an independent formula).
 double centroid_score(const cv::Mat& element, const Eigen::Vector2d& u) {
   const OracleMoments m = oracle_moments(element);
-  if (m.mass <= 0) return 0.0;
+  if (m.mass <= 0)
+    return 0.0;
   const double cx = double(m.mx / m.mass) / 2.0;  // centroid - centre, in pixels
   const double cy = double(m.my / m.mass) / 2.0;
   return (u.x() * cx + u.y() * cy) / element.cols;
@@ -105,7 +112,8 @@ TEST(Moments, FastPathEqualsDirectComputation) {
       // Non-negative intensities (a centroid of mixed-sign mass is meaningless).
       cv::Mat image = cv::abs(test::random_image(size, type, unsigned(size.area() + 31 * type)));
       for (const char* group : {"C2", "C4", "D4", "D1", "D2", "C8", "D8"}) {
-        for (CanvasPolicy policy : {CanvasPolicy::square, CanvasPolicy::keep, CanvasPolicy::diagonal}) {
+        for (CanvasPolicy policy :
+             {CanvasPolicy::square, CanvasPolicy::keep, CanvasPolicy::diagonal}) {
           const OrbitSpec spec = test::make_spec(group, policy);
           const Orbit orbit(image, spec);
           MomentsScorer scorer;
@@ -169,12 +177,14 @@ TEST(Moments, ScoresOfTurnedImagesArePermutedExactly) {
 // Scores lie in [-1, 1], also for light in a corner (the worst case) and every group.
 TEST(Moments, ScoresLieInTheUnitInterval) {
   for (cv::Size size : {cv::Size(2, 2), cv::Size(5, 5), cv::Size(64, 64), cv::Size(9, 4)}) {
-    for (cv::Point corner : {cv::Point(0, 0), cv::Point(size.width - 1, 0),
-                             cv::Point(0, size.height - 1), cv::Point(size.width - 1, size.height - 1)}) {
+    for (cv::Point corner :
+         {cv::Point(0, 0), cv::Point(size.width - 1, 0), cv::Point(0, size.height - 1),
+          cv::Point(size.width - 1, size.height - 1)}) {
       cv::Mat image(size, CV_8UC1, cv::Scalar(0));
       image.at<unsigned char>(corner) = 255;
       for (const char* group : {"C2", "C4", "C8", "D1", "D2", "D4", "D8", "C12"}) {
-        for (CanvasPolicy policy : {CanvasPolicy::square, CanvasPolicy::keep, CanvasPolicy::diagonal}) {
+        for (CanvasPolicy policy :
+             {CanvasPolicy::square, CanvasPolicy::keep, CanvasPolicy::diagonal}) {
           const std::vector<double> scores =
               MomentsScorer().score(Orbit(image, test::make_spec(group, policy)));
           for (std::size_t i = 0; i < scores.size(); ++i) {
@@ -190,10 +200,12 @@ TEST(Moments, ScoresLieInTheUnitInterval) {
 TEST(Moments, DarkImagesScoreZero) {
   for (int type : {CV_8UC1, CV_16UC3, CV_32FC1}) {
     const cv::Mat dark(5, 7, type, cv::Scalar::all(0));
-    for (double s : MomentsScorer().score(Orbit(dark, test::make_spec("D4")))) EXPECT_EQ(s, 0.0);
+    for (double s : MomentsScorer().score(Orbit(dark, test::make_spec("D4"))))
+      EXPECT_EQ(s, 0.0);
   }
   cv::Mat nan(3, 3, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
-  for (double s : MomentsScorer().score(Orbit(nan, test::make_spec("C4")))) EXPECT_EQ(s, 0.0);
+  for (double s : MomentsScorer().score(Orbit(nan, test::make_spec("C4"))))
+    EXPECT_EQ(s, 0.0);
 }
 
 // Float quantization depends on the image's largest magnitude only, which every element
@@ -220,7 +232,8 @@ TEST(Moments, DihedralScoresDoNotTieGenerically) {
       const cv::Mat image = test::random_image({9, 9}, CV_8UC1, seed);
       auto scores = MomentsScorer().score(Orbit(image, test::make_spec("D" + std::to_string(n))));
       std::sort(scores.begin(), scores.end());
-      for (std::size_t i = 1; i < scores.size(); ++i) EXPECT_GT(scores[i] - scores[i - 1], 1e-9);
+      for (std::size_t i = 1; i < scores.size(); ++i)
+        EXPECT_GT(scores[i] - scores[i - 1], 1e-9);
     }
   }
 }

@@ -28,7 +28,8 @@ std::string describe(cv::Size s, CanvasPolicy p, const std::string& group, int i
 
 // The test image of a size: a photograph when available (RGB), random bytes otherwise.
 cv::Mat test_image(cv::Size size) {
-  if (test::have_skimage()) return test::photo_sized("astronaut.png", size);
+  if (test::have_skimage())
+    return test::photo_sized("astronaut.png", size);
   return test::random_image(size, CV_8UC3, unsigned(size.area()));
 }
 
@@ -47,7 +48,8 @@ void check_against_oracle(const cv::Mat& image, const std::string& group_name, C
     EXPECT_EQ(geometry.index, i);
     EXPECT_EQ(geometry.size, oc.size);
     EXPECT_EQ(geometry.exact, expected.has_value());
-    if (!expected) continue;
+    if (!expected)
+      continue;
     const cv::Mat& got = orbit.element(i);
     EXPECT_EQ(got.size(), oc.size);
     EXPECT_TRUE(test::same_bytes(got, *expected));
@@ -60,7 +62,8 @@ TEST(Orbit, ExactElementsMatchThePlainLoopOracle) {
   for (cv::Size size : test::odd_sizes()) {
     const cv::Mat image = test_image(size);
     for (CanvasPolicy policy : kPolicies) {
-      for (const char* group : kExactGroups) check_against_oracle(image, group, policy, 0.0);
+      for (const char* group : kExactGroups)
+        check_against_oracle(image, group, policy, 0.0);
       check_against_oracle(image, "C8", policy, 0.0);
     }
   }
@@ -73,10 +76,13 @@ TEST(Orbit, ExactElementsOfEveryDepthMatchTheOracle) {
     cv::Mat gray;
     cv::cvtColor(rgb, gray, cv::COLOR_RGB2GRAY);
     const cv::Mat height = test::random_image(size, CV_8UC1, 99);
-    const std::vector<cv::Mat> images = {
-        test::to_u16(rgb),       test::to_f32(rgb),         gray,
-        test::with_height(rgb, height), test::with_height(test::to_u16(rgb), height),
-        test::with_height(test::to_f32(rgb), height), test::random_image(size, CV_32FC2, 5)};
+    const std::vector<cv::Mat> images = {test::to_u16(rgb),
+                                         test::to_f32(rgb),
+                                         gray,
+                                         test::with_height(rgb, height),
+                                         test::with_height(test::to_u16(rgb), height),
+                                         test::with_height(test::to_f32(rgb), height),
+                                         test::random_image(size, CV_32FC2, 5)};
     for (const cv::Mat& image : images) {
       for (CanvasPolicy policy : kPolicies) {
         check_against_oracle(image, "D4", policy, 0.0);
@@ -114,7 +120,8 @@ cv::Mat literal(int rows, int cols, std::initializer_list<int> values) {
   cv::Mat m(rows, cols, CV_8UC1);
   auto it = values.begin();
   for (int y = 0; y < rows; ++y)
-    for (int x = 0; x < cols; ++x) m.at<unsigned char>(y, x) = static_cast<unsigned char>(*it++);
+    for (int x = 0; x < cols; ++x)
+      m.at<unsigned char>(y, x) = static_cast<unsigned char>(*it++);
   return m;
 }
 
@@ -169,7 +176,8 @@ TEST(Orbit, ToCanonicalMapsEveryPixelToItsValue) {
         const Orbit orbit(labels, spec);
         for (int i = 0; i < orbit.size(); ++i) {
           const ElementGeometry geometry = orbit.geometry(i);
-          if (!geometry.exact) continue;
+          if (!geometry.exact)
+            continue;
           SCOPED_TRACE(describe(size, policy, group, i));
           const TransformRecord record = make_record(spec, size, i);
           EXPECT_EQ(record.to_canonical.distance(geometry.to_element), 0.0);
@@ -181,7 +189,8 @@ TEST(Orbit, ToCanonicalMapsEveryPixelToItsValue) {
             for (int x = 0; x < size.width; ++x) {
               const Eigen::Vector2d q = record.to_canonical.apply({x, y});
               const Eigen::Vector2d back = record.from_canonical.apply(q);
-              if ((back - Eigen::Vector2d(x, y)).cwiseAbs().maxCoeff() > 1e-9) ++wrong;
+              if ((back - Eigen::Vector2d(x, y)).cwiseAbs().maxCoeff() > 1e-9)
+                ++wrong;
               const long qx = std::lround(q.x());
               const long qy = std::lround(q.y());
               if (std::abs(q.x() - double(qx)) > 1e-9 || std::abs(q.y() - double(qy)) > 1e-9) {
@@ -198,7 +207,7 @@ TEST(Orbit, ToCanonicalMapsEveryPixelToItsValue) {
           }
           EXPECT_EQ(wrong, 0);
           if (policy != CanvasPolicy::keep) {
-          // Each element pixel outside the input's image is the fill (0): nothing is invented.
+            // Each element pixel outside the input's image is the fill (0): nothing is invented.
             EXPECT_EQ(outside, 0);
           }
           EXPECT_EQ(cv::countNonZero(element), size.area() - outside);
@@ -217,11 +226,13 @@ TEST(Orbit, GeometryMatchesTheOraclePointMap) {
       for (int i = 0; i < 8; ++i) {
         const ElementGeometry g = element_geometry(spec, size, i);
         const test::OracleElement e = test::oracle_decompose(spec.group, i);
-        for (cv::Point p : {cv::Point(0, 0), cv::Point(size.width - 1, 0),
-                            cv::Point(0, size.height - 1), cv::Point(size.width / 2, size.height / 3)}) {
+        for (cv::Point p :
+             {cv::Point(0, 0), cv::Point(size.width - 1, 0), cv::Point(0, size.height - 1),
+              cv::Point(size.width / 2, size.height / 3)}) {
           const auto q = test::oracle_map_point(oc.size, e.mirror, e.quarter_turns, p + oc.offset);
           ASSERT_EQ(q.has_value(), g.exact) << describe(size, policy, "D4", i);
-          if (!q) continue;
+          if (!q)
+            continue;
           EXPECT_EQ(g.to_element.apply({p.x, p.y}), Eigen::Vector2d(q->x, q->y))
               << describe(size, policy, "D4", i);
         }
@@ -301,7 +312,8 @@ cv::Mat oracle_warp(const cv::Mat& image, int which, int dx, int dy, cv::Size si
     for (int x = 0; x < image.cols; ++x) {
       const int qx = sx * (swap ? y : x) + dx;
       const int qy = sy * (swap ? x : y) + dy;
-      if (qx < 0 || qy < 0 || qx >= size.width || qy >= size.height) continue;
+      if (qx < 0 || qy < 0 || qx >= size.width || qy >= size.height)
+        continue;
       std::memcpy(out.ptr(qy, qx), image.ptr(y, x), image.elemSize());
     }
   }
@@ -326,8 +338,8 @@ TEST(WarpImage, SignedPermutationsAreExact) {
     const double fill = k % 3;
     const cv::Mat got = warp_image(image, map, out, Interpolation::bilinear, fill);
     EXPECT_TRUE(test::same_bytes(got, oracle_warp(image, which, dx, dy, out, fill)))
-        << "case " << k << " perm " << which << " shift " << dx << "," << dy << " " << in
-        << " -> " << out;
+        << "case " << k << " perm " << which << " shift " << dx << "," << dy << " " << in << " -> "
+        << out;
   }
 }
 
@@ -341,14 +353,14 @@ TEST(WarpImage, GridPermutationRecognition) {
     return Affine2::from_rows(rows);
   };
   const double h = std::sqrt(0.5);
-  EXPECT_FALSE(is_grid_permutation(from(h, h, 0, -h, h, 0)));       // 45 degrees
+  EXPECT_FALSE(is_grid_permutation(from(h, h, 0, -h, h, 0)));  // 45 degrees
   EXPECT_FALSE(is_grid_permutation(Affine2::about(Group::parse("C8").linear(1), {3, 3})));
-  EXPECT_FALSE(is_grid_permutation(from(1, 0, 0.5, 0, 1, 0)));       // half-pixel shift
+  EXPECT_FALSE(is_grid_permutation(from(1, 0, 0.5, 0, 1, 0)));  // half-pixel shift
   EXPECT_FALSE(is_grid_permutation(from(1, 0, 0, 0, 1, 1e-6)));
-  EXPECT_TRUE(is_grid_permutation(from(1, 0, 1e-12, 0, 1, -3)));     // rounding noise
-  EXPECT_FALSE(is_grid_permutation(from(2, 0, 0, 0, 1, 0)));         // a scale
-  EXPECT_FALSE(is_grid_permutation(from(1, 1, 0, 0, 1, 0)));         // a shear
-  EXPECT_FALSE(is_grid_permutation(from(1, 0, 0, 0, 0, 0)));         // singular
+  EXPECT_TRUE(is_grid_permutation(from(1, 0, 1e-12, 0, 1, -3)));  // rounding noise
+  EXPECT_FALSE(is_grid_permutation(from(2, 0, 0, 0, 1, 0)));      // a scale
+  EXPECT_FALSE(is_grid_permutation(from(1, 1, 0, 0, 1, 0)));      // a shear
+  EXPECT_FALSE(is_grid_permutation(from(1, 0, 0, 0, 0, 0)));      // singular
   // Singular maps that send both axes onto one: not permutations (both rows use one column).
   EXPECT_FALSE(is_grid_permutation(from(1, 0, 0, 1, 0, 0)));
   EXPECT_FALSE(is_grid_permutation(from(0, 1, 0, 0, 1, 0)));
@@ -403,7 +415,8 @@ TEST(Orbit, ElementsAreKeptAndActOnCanvasAgrees) {
   for (int i = 0; i < orbit.size(); ++i) {
     const cv::Mat& first = orbit.element(i);
     EXPECT_EQ(orbit.element(i).data, first.data);
-    EXPECT_TRUE(test::same_bytes(first, act_on_canvas(orbit.canvas_image(), spec, orbit.canvas(), i)));
+    EXPECT_TRUE(
+        test::same_bytes(first, act_on_canvas(orbit.canvas_image(), spec, orbit.canvas(), i)));
   }
   EXPECT_THROW(orbit.element(8), std::exception);
 }

@@ -29,8 +29,8 @@ std::vector<TestImage> property_images() {
     for (cv::Size size : sizes) {
       const cv::Mat u8 = test::photo_sized(photos[p], size);
       const cv::Mat height = test::photo_sized(photos[(p + 1) % photos.size()], size);
-      const std::string base = photos[p] + " " + std::to_string(size.width) + "x" +
-                               std::to_string(size.height);
+      const std::string base =
+          photos[p] + " " + std::to_string(size.width) + "x" + std::to_string(size.height);
       out.push_back({base + " u8", u8});
       out.push_back({base + " u16", test::to_u16(u8)});
       out.push_back({base + " f32", test::to_f32(u8)});
@@ -41,9 +41,11 @@ std::vector<TestImage> property_images() {
   // The sizes of the geometry sweeps, once each.
   const std::string first = photos.empty() ? "" : photos.front();
   for (cv::Size size : test::odd_sizes()) {
-    if (first.empty()) break;
+    if (first.empty())
+      break;
     const cv::Mat u8 = test::photo_sized(first, size);
-    out.push_back({first + " " + std::to_string(size.width) + "x" + std::to_string(size.height), u8});
+    out.push_back(
+        {first + " " + std::to_string(size.width) + "x" + std::to_string(size.height), u8});
     out.push_back({first + " f32 " + std::to_string(size.width) + "x" + std::to_string(size.height),
                    test::to_f32(u8)});
   }
@@ -57,18 +59,19 @@ struct Tally {
 
 // Invariance and consistency of one image under every element of an exact group.
 void check_exact_properties(const TestImage& t, const OrbitSpec& spec, Tally& tally) {
-  SCOPED_TRACE(t.name + " " + spec.group.name() + (spec.disk_mask ? " disk" : "") +
-               " fill " + std::to_string(spec.fill));
+  SCOPED_TRACE(t.name + " " + spec.group.name() + (spec.disk_mask ? " disk" : "") + " fill " +
+               std::to_string(spec.fill));
   const Group& g = spec.group;
   const test::Canonical c = test::canon(t.image, spec);
   // I = g_est . I_c: the input's canvas is the canonical image acted on by g_est.
   cv::Mat canvas = test::oracle_place(t.image, CanvasPolicy::square, spec.fill);
-  if (spec.disk_mask) canvas = test::oracle_masked(canvas, spec.fill);
-  EXPECT_TRUE(test::same_bytes(test::oracle_exact(c.image, g, c.record.g_est(), CanvasPolicy::square,
-                                                  spec.fill),
-                               canvas));
+  if (spec.disk_mask)
+    canvas = test::oracle_masked(canvas, spec.fill);
+  EXPECT_TRUE(test::same_bytes(
+      test::oracle_exact(c.image, g, c.record.g_est(), CanvasPolicy::square, spec.fill), canvas));
   ++tally.checked;
-  if (c.record.ambiguous) ++tally.ambiguous;
+  if (c.record.ambiguous)
+    ++tally.ambiguous;
   for (int e = 0; e < g.order(); ++e) {
     // g . I: for a non-square input, the element image on the square canvas.
     const cv::Mat turned = test::oracle_exact(t.image, g, e, CanvasPolicy::square, spec.fill);
@@ -76,19 +79,23 @@ void check_exact_properties(const TestImage& t, const OrbitSpec& spec, Tally& ta
     EXPECT_TRUE(test::same_bytes(ct.image, c.image)) << "invariance fails for g = " << e;
     EXPECT_EQ(ct.record.ambiguous, c.record.ambiguous) << "g = " << e;
     if (!c.record.ambiguous && !ct.record.ambiguous) {
-      EXPECT_EQ(ct.record.g_est(), g.compose(e, c.record.g_est())) << "consistency fails for g = " << e;
+      EXPECT_EQ(ct.record.g_est(), g.compose(e, c.record.g_est()))
+          << "consistency fails for g = " << e;
     }
   }
 }
 
 TEST(Properties, ExactGroupsOnPhotographs) {
-  if (!test::have_skimage()) GTEST_SKIP() << "python3-skimage's photographs are not installed";
+  if (!test::have_skimage())
+    GTEST_SKIP() << "python3-skimage's photographs are not installed";
   const std::vector<TestImage> images = property_images();
   for (const char* group : {"C1", "C2", "C4", "D1", "D2", "D4"}) {
     Tally tally;
-    for (const TestImage& t : images) check_exact_properties(t, test::make_spec(group), tally);
+    for (const TestImage& t : images)
+      check_exact_properties(t, test::make_spec(group), tally);
     // Photographs are not symmetric: consistency is checked on nearly all of them.
-    std::printf("[ measured ] %s: %d images, %d ambiguous\n", group, tally.checked, tally.ambiguous);
+    std::printf("[ measured ] %s: %d images, %d ambiguous\n", group, tally.checked,
+                tally.ambiguous);
     if (std::string(group) != "C1") {
       EXPECT_LE(tally.ambiguous * 50, tally.checked) << group;
     }
@@ -97,13 +104,15 @@ TEST(Properties, ExactGroupsOnPhotographs) {
 
 // A fill value, and the disk mask, on the exact groups.
 TEST(Properties, ExactGroupsWithFillAndDiskMask) {
-  if (!test::have_skimage()) GTEST_SKIP() << "python3-skimage's photographs are not installed";
+  if (!test::have_skimage())
+    GTEST_SKIP() << "python3-skimage's photographs are not installed";
   const std::vector<TestImage> images = property_images();
   for (const char* group : {"C4", "D4"}) {
     Tally tally;
     for (std::size_t k = 0; k < images.size(); k += 3) {
       check_exact_properties(images[k], test::make_spec(group, CanvasPolicy::square, 255.0), tally);
-      check_exact_properties(images[k], test::make_spec(group, CanvasPolicy::square, 0.0, true), tally);
+      check_exact_properties(images[k], test::make_spec(group, CanvasPolicy::square, 0.0, true),
+                             tally);
     }
     EXPECT_LE(tally.ambiguous * 50, tally.checked) << group;
   }
@@ -113,16 +122,19 @@ TEST(Properties, ExactGroupsWithFillAndDiskMask) {
 // about the centre ((S-1)/2, (S-1)/2) with OpenCV's own rotation matrix (bilinear), on the disk
 // masked square canvas; quarter turns by the exact oracle.
 //
-// Measured on this machine (python3-skimage's 16 photographs at 65x65, 81x81, 97x61;
-// 48 images x 7 elements):
-//   consistency g_est(g.I) == g * g_est(I): 335/336 over all cases
-//   when I's margin > 0.002: 285/285 (every failure has a near-tie margin)
-//   mean abs error of canon(g.I) vs canon(I) inside the disk (8-bit levels), when consistent:
-//     mean 2.7, worst image 7.6 (0 for the quarter turns)
-// Asserted with slack: >= 90% consistent overall, 100% with margin > 0.002, mean MAE <= 4,
-// worst MAE <= 12.
+// Measured (Debian python3-skimage's 16 photographs at 65x65, 81x81 and 97x61, OpenCV 4.6;
+// 48 images x 7 elements = 336 cases; margins in canvas widths):
+//   consistency g_est(g.I) == g * g_est(I): 328/336 overall;
+//     182/182 where I's margin > 0.002 (the largest margin of a failure is 0.00039);
+//   mean abs error of canon(g.I) vs canon(I) inside the disk, 8-bit levels, consistent cases:
+//     mean 1.63, worst 9.79;
+//   quarter turns give byte-identical canonical images in 78/144 cases (when the canonical
+//     element is itself a 45-degree one, warpAffine's rounding is not turn-equivariant).
+// Asserted with slack: >= 95% consistent, all consistent above margin 0.002, mean MAE <= 2.5,
+// worst MAE <= 14.
 TEST(Properties, ApproximateGroupC8WithinMeasuredTolerance) {
-  if (!test::have_skimage()) GTEST_SKIP() << "python3-skimage's photographs are not installed";
+  if (!test::have_skimage())
+    GTEST_SKIP() << "python3-skimage's photographs are not installed";
   const OrbitSpec spec = test::make_spec("C8", CanvasPolicy::square, 0.0, true);
   const Group& g = spec.group;
   int cases = 0;
@@ -139,7 +151,8 @@ TEST(Properties, ApproximateGroupC8WithinMeasuredTolerance) {
     for (cv::Size size : {cv::Size(65, 65), cv::Size(81, 81), cv::Size(97, 61)}) {
       const cv::Mat image = test::photo_sized(name, size);
       const test::Canonical c = test::canon(image, spec);
-      const cv::Mat canvas = test::oracle_masked(test::oracle_place(image, CanvasPolicy::square, 0), 0);
+      const cv::Mat canvas =
+          test::oracle_masked(test::oracle_place(image, CanvasPolicy::square, 0), 0);
       const int side = canvas.cols;
       const double centre = (side - 1) / 2.0;
       // The inner disk (2 pixels in from the mask's edge): the interpolated border is excluded.
@@ -151,7 +164,8 @@ TEST(Properties, ApproximateGroupC8WithinMeasuredTolerance) {
         if (e % 2 == 0) {
           turned = test::oracle_exact(canvas, g, e);
         } else {
-          const cv::Mat m = cv::getRotationMatrix2D(cv::Point2f(float(centre), float(centre)), 45.0 * e, 1.0);
+          const cv::Mat m =
+              cv::getRotationMatrix2D(cv::Point2f(float(centre), float(centre)), 45.0 * e, 1.0);
           cv::warpAffine(canvas, turned, m, canvas.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
                          cv::Scalar::all(0));
         }
@@ -159,7 +173,8 @@ TEST(Properties, ApproximateGroupC8WithinMeasuredTolerance) {
         const bool ok = ct.record.g_est() == g.compose(e, c.record.g_est());
         ++cases;
         consistent += ok;
-        if (!ok) worst_failing_margin = std::max(worst_failing_margin, margin);
+        if (!ok)
+          worst_failing_margin = std::max(worst_failing_margin, margin);
         if (margin > 0.002) {
           ++clear_cases;
           clear_consistent += ok;
@@ -179,14 +194,16 @@ TEST(Properties, ApproximateGroupC8WithinMeasuredTolerance) {
     }
   }
   ASSERT_GT(cases, 0);
-  std::printf("[ measured ] C8: consistent %d/%d (margin > 0.002: %d/%d; largest margin of a failure "
-              "%.5f); quarter turns byte-identical %d/%d; MAE mean %.3f worst %.3f over %d\n",
-              consistent, cases, clear_consistent, clear_cases, worst_failing_margin,
-              identical_quarter, quarter, mae_sum / std::max(1, mae_count), mae_worst, mae_count);
-  EXPECT_GE(consistent, 0.9 * cases);
+  std::printf(
+      "[ measured ] C8: consistent %d/%d (margin > 0.002: %d/%d; largest margin of a failure "
+      "%.5f); quarter turns byte-identical %d/%d; MAE mean %.3f worst %.3f over %d\n",
+      consistent, cases, clear_consistent, clear_cases, worst_failing_margin, identical_quarter,
+      quarter, mae_sum / std::max(1, mae_count), mae_worst, mae_count);
+  EXPECT_GE(consistent, 0.95 * cases);
+  EXPECT_GE(clear_cases, cases / 3);  // the margin rule is not vacuous
   EXPECT_EQ(clear_consistent, clear_cases);
-  EXPECT_LE(mae_sum / std::max(1, mae_count), 4.0);
-  EXPECT_LE(mae_worst, 12.0);
+  EXPECT_LE(mae_sum / std::max(1, mae_count), 2.5);
+  EXPECT_LE(mae_worst, 14.0);
 }
 
 }  // namespace

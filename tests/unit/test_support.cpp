@@ -15,19 +15,27 @@
 
 namespace eq::test {
 
-std::string source_dir() { return EQ_SOURCE_DIR; }
+std::string source_dir() {
+  return EQ_SOURCE_DIR;
+}
 
-std::string skimage_data_dir() { return "/usr/lib/python3/dist-packages/skimage/data"; }
+std::string skimage_data_dir() {
+  return "/usr/lib/python3/dist-packages/skimage/data";
+}
 
-bool have_skimage() { return std::filesystem::exists(skimage_data_dir() + "/astronaut.png"); }
+bool have_skimage() {
+  return std::filesystem::exists(skimage_data_dir() + "/astronaut.png");
+}
 
 const cv::Mat& photo(const std::string& name) {
   static std::map<std::string, cv::Mat> cache;
   auto it = cache.find(name);
-  if (it != cache.end()) return it->second;
+  if (it != cache.end())
+    return it->second;
   const std::string path = skimage_data_dir() + "/" + name;
   cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw std::runtime_error("cannot read test image " + path);
+  if (image.empty())
+    throw std::runtime_error("cannot read test image " + path);
   if (image.depth() != CV_8U) {
     cv::Mat u8;
     image.convertTo(u8, CV_8U, image.depth() == CV_16U ? 1.0 / 257.0 : 1.0);
@@ -50,7 +58,8 @@ std::vector<std::string> photo_names() {
        {"astronaut.png", "chelsea.png", "coffee.png", "camera.png", "moon.png", "coins.png",
         "hubble_deep_field.jpg", "rocket.jpg", "retina.jpg", "motorcycle_left.png", "brick.png",
         "grass.png", "gravel.png", "page.png", "horse.png", "text.png"}) {
-    if (std::filesystem::exists(skimage_data_dir() + "/" + name)) names.emplace_back(name);
+    if (std::filesystem::exists(skimage_data_dir() + "/" + name))
+      names.emplace_back(name);
   }
   return names;
 }
@@ -77,7 +86,8 @@ cv::Mat centre_crop(const cv::Mat& image, cv::Size size) {
 
 cv::Mat photo_sized(const std::string& name, cv::Size size) {
   const cv::Mat& source = photo(name);
-  const double scale = std::max(double(size.width) / source.cols, double(size.height) / source.rows);
+  const double scale =
+      std::max(double(size.width) / source.cols, double(size.height) / source.rows);
   const cv::Size cover(std::max(size.width, int(std::ceil(source.cols * scale))),
                        std::max(size.height, int(std::ceil(source.rows * scale))));
   return centre_crop(resized(source, cover), size);
@@ -99,15 +109,18 @@ cv::Mat with_height(const cv::Mat& rgb, const cv::Mat& height) {
   std::vector<cv::Mat> planes;
   cv::split(rgb, planes);
   cv::Mat h = height;
-  if (h.channels() > 1) cv::cvtColor(height, h, cv::COLOR_RGB2GRAY);
-  if (h.size() != rgb.size()) h = resized(h, rgb.size());
+  if (h.channels() > 1)
+    cv::cvtColor(height, h, cv::COLOR_RGB2GRAY);
+  if (h.size() != rgb.size())
+    h = resized(h, rgb.size());
   if (h.depth() != rgb.depth()) {
     cv::Mat converted;
     const double scale = rgb.depth() == CV_16U ? 257.0 : rgb.depth() == CV_32F ? 1.0 / 255.0 : 1.0;
     h.convertTo(converted, rgb.depth(), scale);
     h = converted;
   }
-  while (planes.size() < 3) planes.push_back(planes.front());
+  while (planes.size() < 3)
+    planes.push_back(planes.front());
   planes.push_back(h);
   cv::Mat out;
   cv::merge(planes, out);
@@ -118,9 +131,15 @@ cv::Mat random_image(cv::Size size, int type, unsigned seed) {
   cv::Mat out(size, type);
   cv::RNG rng(seed);
   switch (CV_MAT_DEPTH(type)) {
-    case CV_8U: rng.fill(out, cv::RNG::UNIFORM, 0, 256); break;
-    case CV_16U: rng.fill(out, cv::RNG::UNIFORM, 0, 65536); break;
-    default: rng.fill(out, cv::RNG::UNIFORM, -1.0, 1.0); break;
+    case CV_8U:
+      rng.fill(out, cv::RNG::UNIFORM, 0, 256);
+      break;
+    case CV_16U:
+      rng.fill(out, cv::RNG::UNIFORM, 0, 65536);
+      break;
+    default:
+      rng.fill(out, cv::RNG::UNIFORM, -1.0, 1.0);
+      break;
   }
   return out;
 }
@@ -136,10 +155,12 @@ cv::Mat label_image(cv::Size size) {
 }
 
 bool same_bytes(const cv::Mat& a, const cv::Mat& b) {
-  if (a.type() != b.type() || a.size() != b.size()) return false;
+  if (a.type() != b.type() || a.size() != b.size())
+    return false;
   const std::size_t row_bytes = std::size_t(a.cols) * a.elemSize();
   for (int y = 0; y < a.rows; ++y) {
-    if (std::memcmp(a.ptr(y), b.ptr(y), row_bytes) != 0) return false;
+    if (std::memcmp(a.ptr(y), b.ptr(y), row_bytes) != 0)
+      return false;
   }
   return true;
 }
@@ -153,7 +174,8 @@ double mean_abs_diff(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
   cv::absdiff(da, db, diff);
   const cv::Scalar m = cv::mean(diff, mask);
   double sum = 0.0;
-  for (int c = 0; c < a.channels(); ++c) sum += m[c];
+  for (int c = 0; c < a.channels(); ++c)
+    sum += m[c];
   return sum / a.channels();
 }
 
@@ -165,7 +187,8 @@ OracleCanvas oracle_canvas(cv::Size input, CanvasPolicy policy) {
   } else if (policy == CanvasPolicy::diagonal) {
     const long long d2 = 1LL * input.width * input.width + 1LL * input.height * input.height;
     long long side = 1;
-    while (side * side < d2) ++side;
+    while (side * side < d2)
+      ++side;
     size = {int(side), int(side)};
   }
   return {size, {(size.width - input.width) / 2, (size.height - input.height) / 2}};
@@ -188,7 +211,8 @@ std::optional<cv::Point> oracle_map_point(cv::Size canvas, bool mirror, int quar
   // Doubled offsets from the centre ((W-1)/2, (H-1)/2) are integers.
   long long dx = 2LL * p.x - (canvas.width - 1);
   long long dy = 2LL * p.y - (canvas.height - 1);
-  if (mirror) dx = -dx;  // F = diag(-1, 1) first
+  if (mirror)
+    dx = -dx;  // F = diag(-1, 1) first
   for (int q = 0; q < quarter_turns; ++q) {
     // R(90 deg) = [[cos, sin], [-sin, cos]] = [[0, 1], [-1, 0]]: x' = y, y' = -x.
     const long long x = dy;
@@ -198,7 +222,8 @@ std::optional<cv::Point> oracle_map_point(cv::Size canvas, bool mirror, int quar
   }
   const long long x2 = dx + (canvas.width - 1);
   const long long y2 = dy + (canvas.height - 1);
-  if (x2 % 2 != 0 || y2 % 2 != 0) return std::nullopt;
+  if (x2 % 2 != 0 || y2 % 2 != 0)
+    return std::nullopt;
   return cv::Point(int(x2 / 2), int(y2 / 2));
 }
 
@@ -216,14 +241,17 @@ cv::Mat oracle_place(const cv::Mat& image, CanvasPolicy policy, double fill) {
 
 std::optional<cv::Mat> oracle_act(const cv::Mat& canvas_image, bool mirror, int quarter_turns,
                                   double fill) {
-  if (quarter_turns < 0) return std::nullopt;
+  if (quarter_turns < 0)
+    return std::nullopt;
   cv::Mat out(canvas_image.size(), canvas_image.type(), cv::Scalar::all(fill));
   const std::size_t bytes = canvas_image.elemSize();
   for (int y = 0; y < canvas_image.rows; ++y) {
     for (int x = 0; x < canvas_image.cols; ++x) {
       const auto q = oracle_map_point(canvas_image.size(), mirror, quarter_turns, {x, y});
-      if (!q) return std::nullopt;
-      if (q->x < 0 || q->y < 0 || q->x >= out.cols || q->y >= out.rows) continue;
+      if (!q)
+        return std::nullopt;
+      if (q->x < 0 || q->y < 0 || q->x >= out.cols || q->y >= out.rows)
+        continue;
       std::memcpy(out.ptr(q->y, q->x), canvas_image.ptr(y, x), bytes);
     }
   }
@@ -267,7 +295,8 @@ cv::Mat oracle_masked(const cv::Mat& image, double fill) {
   const cv::Mat fill_pixel(1, 1, image.type(), cv::Scalar::all(fill));
   for (int y = 0; y < image.rows; ++y) {
     for (int x = 0; x < image.cols; ++x) {
-      if (!inside.at<unsigned char>(y, x)) std::memcpy(out.ptr(y, x), fill_pixel.ptr(), image.elemSize());
+      if (!inside.at<unsigned char>(y, x))
+        std::memcpy(out.ptr(y, x), fill_pixel.ptr(), image.elemSize());
     }
   }
   return out;

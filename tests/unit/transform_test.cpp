@@ -21,7 +21,8 @@ Affine2 random_affine(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-3.0, 3.0);
   Eigen::Matrix<double, 2, 3> rows;
   for (int r = 0; r < 2; ++r)
-    for (int c = 0; c < 3; ++c) rows(r, c) = u(rng);
+    for (int c = 0; c < 3; ++c)
+      rows(r, c) = u(rng);
   return Affine2::from_rows(rows);
 }
 
@@ -57,7 +58,8 @@ TEST(Affine2, InverseAndSingular) {
   std::mt19937 rng(5);
   for (int k = 0; k < 100; ++k) {
     const Affine2 f = random_affine(rng);
-    if (std::abs(f.linear().determinant()) < 1e-3) continue;
+    if (std::abs(f.linear().determinant()) < 1e-3)
+      continue;
     const Affine2 inv = f.inverse();
     EXPECT_LE((f * inv).distance(Affine2()), 1e-9);
     EXPECT_LE((inv * f).distance(Affine2()), 1e-9);
@@ -92,7 +94,8 @@ TEST(Affine2, MirrorsAndDistance) {
 // rotation_angle() is the angle of the rotation part, CCW as displayed, in (-pi, pi].
 double wrapped(double t) {
   double w = std::remainder(t, 2.0 * kPi);  // [-pi, pi]
-  if (w <= -kPi) w += 2.0 * kPi;
+  if (w <= -kPi)
+    w += 2.0 * kPi;
   return w;
 }
 
@@ -148,7 +151,8 @@ TEST(Affine2, MatchesOpenCvRotationMatrix) {
     const cv::Mat m = cv::getRotationMatrix2D(centre, 30.0 * i, 1.0);
     const cv::Matx23d got = Affine2::about(c12.linear(i), {4.5, 3.0}).to_cv();
     for (int r = 0; r < 2; ++r)
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(got(r, c), m.at<double>(r, c), 1e-12);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(got(r, c), m.at<double>(r, c), 1e-12);
   }
 }
 

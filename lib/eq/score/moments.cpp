@@ -23,7 +23,8 @@ void accumulate_integer(const cv::Mat& image, Wide& mass, Wide& mx, Wide& my) {
     long long row_mx = 0;
     for (int x = 0; x < image.cols; ++x) {
       long long v = 0;
-      for (int c = 0; c < channels; ++c) v += row[x * channels + c];
+      for (int c = 0; c < channels; ++c)
+        v += row[x * channels + c];
       row_mass += v;
       row_mx += v * (2LL * x - w2);
     }
@@ -40,10 +41,12 @@ void accumulate_float(const cv::Mat& image, Wide& mass, Wide& mx, Wide& my) {
   for (int y = 0; y < image.rows; ++y) {
     const float* row = image.ptr<float>(y);
     for (int i = 0; i < n; ++i) {
-      if (std::isfinite(row[i])) largest = std::max(largest, double(std::abs(row[i])));
+      if (std::isfinite(row[i]))
+        largest = std::max(largest, double(std::abs(row[i])));
     }
   }
-  if (largest == 0.0) return;
+  if (largest == 0.0)
+    return;
   const double scale = double(1 << 24) / largest;
   cv::Mat quantized(image.size(), CV_MAKETYPE(CV_32S, image.channels()));
   for (int y = 0; y < image.rows; ++y) {
@@ -63,10 +66,17 @@ Moments image_moments(const cv::Mat& image) {
   Wide mx = 0;
   Wide my = 0;
   switch (image.depth()) {
-    case CV_8U: accumulate_integer<unsigned char>(image, mass, mx, my); break;
-    case CV_16U: accumulate_integer<unsigned short>(image, mass, mx, my); break;
-    case CV_32F: accumulate_float(image, mass, mx, my); break;
-    default: throw Error("the moments scorer takes 8-bit, 16-bit or float images");
+    case CV_8U:
+      accumulate_integer<unsigned char>(image, mass, mx, my);
+      break;
+    case CV_16U:
+      accumulate_integer<unsigned short>(image, mass, mx, my);
+      break;
+    case CV_32F:
+      accumulate_float(image, mass, mx, my);
+      break;
+    default:
+      throw Error("the moments scorer takes 8-bit, 16-bit or float images");
   }
   Moments m;
   m.first = {static_cast<double>(mx), static_cast<double>(my)};
@@ -91,14 +101,16 @@ std::vector<double> MomentsScorer::score(const Orbit& orbit) {
     double score = 0.0;
     // Turning the moment is right only when the element permutes the canvas's pixels: a quarter
     // turn of a non-square (keep) canvas is exact but crops and fills, so it is measured.
-    const bool permutes = orbit.geometry(i).exact &&
-                          (canvas.width == canvas.height || orbit.group().quarter_turns(i) % 2 == 0);
+    const bool permutes = orbit.geometry(i).exact && (canvas.width == canvas.height ||
+                                                      orbit.group().quarter_turns(i) % 2 == 0);
     if (permutes) {
-      if (scale > 0) score = u.dot(orbit.group().linear(i) * base.first) / scale;
+      if (scale > 0)
+        score = u.dot(orbit.group().linear(i) * base.first) / scale;
     } else {
       const Moments m = image_moments(orbit.element(i));
       const double s = 2.0 * m.mass * orbit.canvas().size.width;
-      if (s > 0) score = u.dot(m.first) / s;
+      if (s > 0)
+        score = u.dot(m.first) / s;
     }
     scores[static_cast<std::size_t>(i)] = score;
   }

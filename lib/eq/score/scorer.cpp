@@ -15,15 +15,16 @@ std::vector<std::pair<std::string, std::string>> scorer_catalogue() {
 }
 
 std::unique_ptr<Scorer> make_scorer(const std::string& spec) {
-  if (spec == "moments") return std::make_unique<MomentsScorer>();
+  if (spec == "moments")
+    return std::make_unique<MomentsScorer>();
   std::vector<std::string> names;
   std::string list;
   for (const auto& [name, description] : scorer_catalogue()) {
     names.push_back(name);
     list += (list.empty() ? "" : ", ") + name;
   }
-  throw UsageError("unknown scorer " + quote(spec) + did_you_mean(spec, names) + "; known: " +
-                   list);
+  throw UsageError("unknown scorer " + quote(spec) + did_you_mean(spec, names) +
+                   "; known: " + list);
 }
 
 void check_scores(const std::vector<double>& scores, int orbit_size, const std::string& source) {
