@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <functional>
 
 #include "eq/error.hpp"
@@ -9,21 +11,14 @@
 namespace eq::action {
 namespace {
 
+using eq::test::error_of;
+
 std::vector<std::string> texts(const std::vector<Pointer>& pointers) {
   std::vector<std::string> out;
   for (const auto& p : pointers) {
     out.push_back(p.to_string());
   }
   return out;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 TEST(ActionPointer, ParsesTokensAndEscapes) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +14,8 @@
 
 namespace eq::action {
 namespace {
+
+using eq::test::error_of;
 
 // A file in the temporary folder, removed at the end of the test.
 class TempFile {
@@ -42,15 +46,6 @@ std::vector<std::string> read_all(const std::string& text,
     }
   }
   return out;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 TEST(ActionReader, ReadsOneDocumentOverManyLines) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
@@ -13,14 +15,7 @@
 namespace eq::action {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using eq::test::error_of;
 
 Schema parse(const char* text) {
   return Schema::from_json(Json::parse(text));

@@ -8,11 +8,7 @@
 
 #include "eq/error.hpp"
 
-namespace eq::iotest {  // io_support_test.cpp
-std::string temp_dir();
-void write_file(const std::string& path, const std::string& bytes);
-std::string read_file(const std::string& path);
-}  // namespace eq::iotest
+#include "io_support.hpp"
 
 namespace eq::io {
 namespace {

@@ -22,12 +22,7 @@
 #include "eq/io/png.hpp"
 #include "test_support.hpp"
 
-namespace eq::iotest {  // io_support_test.cpp
-cv::Mat random_image(int rows, int cols, int type, unsigned seed = 1);
-double max_difference(const cv::Mat& a, const cv::Mat& b);
-cv::Mat bgr_to_rgb(const cv::Mat& image);
-std::string read_file(const std::string& path);
-}  // namespace eq::iotest
+#include "io_support.hpp"
 
 namespace eq::io {
 namespace {

@@ -12,11 +12,7 @@
 #include "eq/io/pfm.hpp"
 #include "eq/io/pnm.hpp"
 
-namespace eq::iotest {  // io_support_test.cpp
-cv::Mat random_image(int rows, int cols, int type, unsigned seed = 1);
-double max_difference(const cv::Mat& a, const cv::Mat& b);
-cv::Mat bgr_to_rgb(const cv::Mat& image);
-}  // namespace eq::iotest
+#include "io_support.hpp"
 
 namespace eq::io {
 namespace {

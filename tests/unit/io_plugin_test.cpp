@@ -14,17 +14,12 @@
 #include "eq/io/plugin_loader.hpp"
 #include "test_support.hpp"
 
-namespace eq::iotest {  // io_support_test.cpp
-cv::Mat random_image(int rows, int cols, int type, unsigned seed = 1);
-double max_difference(const cv::Mat& a, const cv::Mat& b);
-cv::Mat bgr_to_rgb(const cv::Mat& image);
-std::string temp_dir();
-void write_file(const std::string& path, const std::string& bytes);
-std::string read_file(const std::string& path);
-}  // namespace eq::iotest
+#include "io_support.hpp"
 
 namespace eq::io {
 namespace {
+
+using eq::test::error_of;
 
 using iotest::bgr_to_rgb;
 using iotest::max_difference;
@@ -40,15 +35,6 @@ std::string imencode(const char* extension, const cv::Mat& bgr,
     return "";
   }
   return {bytes.begin(), bytes.end()};
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 #define REQUIRE_PLUGIN()                                                                          \

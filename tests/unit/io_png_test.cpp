@@ -11,13 +11,7 @@
 #include "eq/error.hpp"
 #include "test_support.hpp"
 
-namespace eq::iotest {  // io_support_test.cpp
-cv::Mat random_image(int rows, int cols, int type, unsigned seed = 1);
-double max_difference(const cv::Mat& a, const cv::Mat& b);
-cv::Mat bgr_to_rgb(const cv::Mat& image);
-std::string read_file(const std::string& path);
-std::uint32_t crc32(const unsigned char* data, std::size_t size);
-}  // namespace eq::iotest
+#include "io_support.hpp"
 
 namespace eq::io {
 namespace {

@@ -20,17 +20,12 @@
 #include "eq/io/frame_writer.hpp"
 #include "test_support.hpp"
 
-namespace eq::iotest {  // io_support_test.cpp
-cv::Mat random_image(int rows, int cols, int type, unsigned seed = 1);
-double max_difference(const cv::Mat& a, const cv::Mat& b);
-cv::Mat bgr_to_rgb(const cv::Mat& image);
-std::string temp_dir();
-void write_file(const std::string& path, const std::string& bytes);
-std::string read_file(const std::string& path);
-}  // namespace eq::iotest
+#include "io_support.hpp"
 
 namespace eq::io {
 namespace {
+
+using eq::test::error_of;
 
 using iotest::max_difference;
 using iotest::random_image;
@@ -51,15 +46,6 @@ std::vector<Frame> read_all(const std::string& path, const Limits& limits = {}) 
   EXPECT_EQ(reader.frames_read(), static_cast<int>(frames.size()));
   EXPECT_FALSE(reader.next());  // the end stays the end
   return frames;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 struct Written {

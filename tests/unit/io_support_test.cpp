@@ -1,6 +1,6 @@
-// Helpers shared by the io_*_test.cpp files (each declares the ones it uses): deterministic
-// test images, comparisons, temporary folders and files. Nothing here uses eq::io, so the
-// tests' oracles stay independent of the code under test.
+// The helpers declared in io_support.hpp.
+#include "io_support.hpp"
+
 #include <gtest/gtest.h>
 #include <stdlib.h>
 

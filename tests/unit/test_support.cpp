@@ -1,6 +1,8 @@
 // Shared helpers of the unit tests (see test_support.hpp).
 #include "test_support.hpp"
 
+#include "eq/error.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -319,6 +321,15 @@ Canonical canon(const cv::Mat& image, const OrbitSpec& spec) {
   out.record = canonicalize(orbit, scores, scorer.name(), kDefaultTieTolerance);
   out.image = orbit.element(out.record.element).clone();
   return out;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 }  // namespace eq::test

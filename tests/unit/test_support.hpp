@@ -7,6 +7,7 @@
 // Sx x Sy pixels goes to p' with 2p' = (Sx-1, Sy-1) + R(t) F^m (2p - (Sx-1, Sy-1)), where
 // R(90 deg) = [[0, 1], [-1, 0]] (CCW as displayed, y down) and F = diag(-1, 1).
 
+#include <functional>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -24,6 +25,9 @@ std::string source_dir();
 // The sample photographs of Debian's python3-skimage (astronaut.png, chelsea.png, ...).
 std::string skimage_data_dir();
 bool have_skimage();
+
+// The message of the eq::Error that `f` throws, or "(no error)".
+std::string error_of(const std::function<void()>& f);
 
 // ---- test images ------------------------------------------------------------------------------
 
