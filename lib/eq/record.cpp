@@ -171,8 +171,9 @@ TransformRecord record_from_json(const json& j) {
         " (off by " +
         std::to_string(mismatch) + ")");
   }
-  if (j.contains("scorer") && j["scorer"].is_string())
-    r.scorer = j["scorer"].get<std::string>();
+  // Optional keys may be absent, but a present one of the wrong type is refused, never ignored.
+  if (j.contains("scorer"))
+    r.scorer = text(j, "scorer");
   if (j.contains("scores")) {
     const json& s = j["scores"];
     if (!s.is_array())
@@ -183,12 +184,19 @@ TransformRecord record_from_json(const json& j) {
       r.scores.push_back(v.get<double>());
     }
   }
-  if (j.contains("margin") && j["margin"].is_number())
-    r.margin = j["margin"].get<double>();
-  if (j.contains("ambiguous") && j["ambiguous"].is_boolean())
-    r.ambiguous = j["ambiguous"];
-  if (j.contains("tie_tolerance") && j["tie_tolerance"].is_number()) {
-    r.tie_tolerance = j["tie_tolerance"];
+  if (j.contains("margin") && !j["margin"].is_null())
+    r.margin = number(j, "margin");
+  if (j.contains("ambiguous"))
+    r.ambiguous = boolean(j, "ambiguous");
+  if (j.contains("tie_tolerance"))
+    r.tie_tolerance = number(j, "tie_tolerance");
+  if (j.contains("g_est") && j["g_est"] != r.g_est()) {
+    bad("g_est",
+        "the inverse of element " + std::to_string(r.element) + ", " + std::to_string(r.g_est()),
+        j["g_est"]);
+  }
+  if (j.contains("mirror") && j["mirror"] != r.spec.group.element(r.element).mirror) {
+    bad("mirror", "what element " + std::to_string(r.element) + " says", j["mirror"]);
   }
   for (const auto& [key, value] : j.items()) {
     bool known = false;

@@ -143,6 +143,22 @@ void expect_rejected(const json& j, const std::string& key) {
   }
 }
 
+TEST(Record, MistypedOptionalKeysAreRefused) {
+  const json good = to_json(sample_records()[0]);
+  for (const auto& [key, value] :
+       std::vector<std::pair<std::string, json>>{{"ambiguous", "yes"},
+                                                 {"margin", "0.5"},
+                                                 {"tie_tolerance", true},
+                                                 {"scorer", 3},
+                                                 {"scores", json::array({1, "x"})},
+                                                 {"g_est", 99},
+                                                 {"mirror", "no"}}) {
+    json j = good;
+    j[key] = value;
+    expect_rejected(j, key);
+  }
+}
+
 TEST(Record, RejectsMissingRequiredKeysNamingThem) {
   const json good = to_json(sample_records()[0]);
   for (const char* key : {"group", "element", "canvas", "fill", "input_size", "canonical_size",
@@ -233,11 +249,7 @@ TEST(Record, ElementOutOfRangeIsRejected) {
     expect_rejected(j, "element");
     j["element"] = -1;
     expect_rejected(j, "element");
-    j["element"] = g.order() - 1;
-    j["to_canonical"] =
-        to_json(make_record(test::make_spec(group), {4, 4}, g.order() - 1))["to_canonical"];
-    j["from_canonical"] =
-        to_json(make_record(test::make_spec(group), {4, 4}, g.order() - 1))["from_canonical"];
+    j = to_json(make_record(test::make_spec(group), {4, 4}, g.order() - 1));
     EXPECT_NO_THROW(record_from_json(j));
   }
 }
