@@ -9,7 +9,7 @@ import numpy as np
 from PIL import Image
 
 data, out = sys.argv[1], sys.argv[2]
-names = ["astronaut", "chelsea", "coffee", "rocket", "motorcycle_left", "camera"]
+names = ["astronaut", "chelsea", "coffee", "motorcycle_left", "camera", "ihc"]
 photos = []
 for name in names:
     im = Image.open(f"{data}/{name}.png").convert("RGB")
