@@ -43,18 +43,10 @@ cv::Mat decode(const std::string& bytes, const Limits& limits = {}) {
 }
 
 std::string message_of(const std::string& bytes, const Limits& limits = {}) {
-  try {
-    decode(bytes, limits);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test::error_of([&] { decode(bytes, limits); });
 }
 
-cv::Mat imdecode(const std::string& bytes) {
-  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
-  return cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-}
+using iotest::imdecode;
 
 // A smooth test picture (JPEG is meant for those; noise would say little about quality).
 cv::Mat smooth_image(int rows, int cols, int channels) {

@@ -13,6 +13,7 @@
 #include "eq/io/pnm.hpp"
 
 #include "io_support.hpp"
+#include "test_support.hpp"
 
 namespace eq::io {
 namespace {
@@ -37,18 +38,10 @@ cv::Mat decode(const std::string& bytes, const Limits& limits = {},
 }
 
 std::string message_of(const std::string& bytes, const Limits& limits = {}) {
-  try {
-    decode(bytes, limits);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test::error_of([&] { decode(bytes, limits); });
 }
 
-cv::Mat imdecode(const std::string& bytes) {
-  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
-  return cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-}
+using iotest::imdecode;
 
 std::string imencode(const char* extension, const cv::Mat& image) {
   std::vector<unsigned char> bytes;

@@ -30,10 +30,7 @@ cv::Mat decode(const std::string& bytes, const Limits& limits = {}) {
   return image;
 }
 
-cv::Mat imdecode(const std::string& bytes) {
-  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
-  return cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-}
+using iotest::imdecode;
 
 std::string imencode(const cv::Mat& bgr) {
   std::vector<unsigned char> bytes;
@@ -54,12 +51,7 @@ cv::Mat as_imgcodecs_reads(const cv::Mat& image) {
 }
 
 std::string message_of(const std::string& bytes, const Limits& limits = {}) {
-  try {
-    decode(bytes, limits);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test::error_of([&] { decode(bytes, limits); });
 }
 
 // The offset of the first chunk of `type` (its length field).

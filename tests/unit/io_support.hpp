@@ -16,6 +16,8 @@ cv::Mat bgr_to_rgb(const cv::Mat& image);
 std::string temp_dir();
 void write_file(const std::string& path, const std::string& bytes);
 std::string read_file(const std::string& path);
+// Decodes with OpenCV's imgcodecs (the independent oracle), channels as OpenCV gives them.
+cv::Mat imdecode(const std::string& bytes);
 // The CRC-32 of PNG chunks (ISO 3309).
 std::uint32_t crc32(const unsigned char* data, std::size_t size);
 
