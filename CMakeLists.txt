@@ -14,13 +14,15 @@ endif()
 option(EQ_WERROR "Treat warnings as errors" OFF)
 option(EQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EQ_BUILD_TESTS "Build the unit tests" ON)
+option(EQ_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+option(EQ_PCH "Precompile the heavy third-party headers (OpenCV, Eigen, nlohmann-json)" ON)
 
 include(GNUInstallDirs)
 
 # Only core and imgproc are linked into the tools: imgcodecs pulls in ~140 shared libraries and
 # costs 150-220 ms of start-up (shared/reference/platform-notes.md). Formats our own codecs do not
 # cover reach imgcodecs through a small plug-in that is loaded on first use.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -52,29 +54,39 @@ target_compile_definitions(eqlib PRIVATE
 target_link_libraries(eqlib
   PUBLIC opencv_core opencv_imgproc Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE eq_warnings PNG::PNG JPEG::JPEG Threads::Threads ${CMAKE_DL_LIBS})
+# Third-party headers only: our own headers stay out, so a missing include still fails to build
+# with EQ_PCH=OFF (which the sanitizer build uses).
+set(EQ_PCH_HEADERS <opencv2/core.hpp> <opencv2/imgproc.hpp> <nlohmann/json.hpp> <Eigen/Dense>
+                   <string> <vector> <filesystem> <functional> <optional>)
+if(EQ_PCH)
+  target_precompile_headers(eqlib PRIVATE ${EQ_PCH_HEADERS})
+endif()
 
-# Plug-ins: shared objects loaded with dlopen only when a tool needs them.
+# Plug-ins: shared objects loaded with dlopen only when a tool needs them, so that a tool pays
+# for imgcodecs or dnn (and their ~140 shared libraries) only when it uses them.
 file(GLOB EQ_PLUGIN_SOURCES CONFIGURE_DEPENDS lib/eq/plugin/*.cpp)
 foreach(src ${EQ_PLUGIN_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_library(${name} MODULE ${src})
   set_target_properties(${name} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/plugins")
   target_include_directories(${name} PRIVATE lib)
-  target_link_libraries(${name} PRIVATE eq_warnings ${OpenCV_LIBS})
+  # eq_<module>.cpp wraps opencv_<module> (eq_imgcodecs, eq_dnn) and links only that module.
+  string(REGEX REPLACE "^eq_" "opencv_" opencv_module ${name})
+  target_link_libraries(${name} PRIVATE eq_warnings opencv_core opencv_imgproc ${opencv_module})
   install(TARGETS ${name} LIBRARY DESTINATION ${EQ_PLUGIN_DIR})
   list(APPEND EQ_PLUGINS ${name})
 endforeach()
 
-set(EQ_TOOLS eq-orbit eq-score eq-canon eq-uncanon eq-check)
-foreach(tool ${EQ_TOOLS})
-  if(EXISTS "${CMAKE_SOURCE_DIR}/tools/${tool}.cpp")
-    add_executable(${tool} tools/${tool}.cpp)
-    target_link_libraries(${tool} PRIVATE eqlib eq_warnings)
-    if(EQ_PLUGINS)
-      add_dependencies(${tool} ${EQ_PLUGINS})
-    endif()
-    install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# One binary per tools/eq-*.cpp, each linking only eqlib (core + imgproc, no imgcodecs, no dnn).
+file(GLOB EQ_TOOL_SOURCES CONFIGURE_DEPENDS tools/eq-*.cpp)
+foreach(src ${EQ_TOOL_SOURCES})
+  get_filename_component(tool ${src} NAME_WE)
+  add_executable(${tool} ${src})
+  target_link_libraries(${tool} PRIVATE eqlib eq_warnings)
+  if(EQ_PLUGINS)
+    add_dependencies(${tool} ${EQ_PLUGINS})
   endif()
+  install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
 
 file(GLOB EQ_MAN1 man/*.1)
@@ -85,6 +97,10 @@ install(FILES ${EQ_MAN7} DESTINATION ${CMAKE_INSTALL_MANDIR}/man7)
 if(EQ_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(EQ_FUZZ AND EXISTS "${CMAKE_SOURCE_DIR}/tests/fuzz/CMakeLists.txt")
+  add_subdirectory(tests/fuzz)
 endif()
 
 find_package(benchmark QUIET)
