@@ -34,7 +34,9 @@ add_library(eq_warnings INTERFACE)
 target_compile_options(eq_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                              -Wno-sign-conversion)
 if(EQ_WERROR)
-  target_compile_options(eq_warnings INTERFACE -Werror)
+  # GCC 12 reports false -Warray-bounds in libstdc++'s own std::string copies at -O2 (GCC bug
+  # 105651); they stay warnings.
+  target_compile_options(eq_warnings INTERFACE -Werror -Wno-error=array-bounds)
 endif()
 if(EQ_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)

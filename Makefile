@@ -6,12 +6,19 @@
 #   make bench      run the benchmarks under bench/
 #   make format     clang-format every C++ file
 #   make sanitize   build and test with AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)
+#   make fuzz       build the libFuzzer targets (clang; build-fuzz/) and run each FUZZ_SECONDS
+#                   (default 30; tests/fuzz/README.md)
 BUILD ?= build
 PREFIX ?= /usr/local
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
+FUZZ_SECONDS ?= 30
+# Sanitizer reports go to files under build-asan/sanitizer/ (and make a tool exit 86 or 87, which
+# fails its test); `make sanitize` fails when any report was written, even by a test that
+# tolerated the status.
+SANITIZER_LOGS = $(CURDIR)/build-asan/sanitizer
 
-.PHONY: all setup setup-test configure check demo install bench format sanitize clean
+.PHONY: all setup setup-test configure check demo install bench format sanitize fuzz clean
 
 all: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -32,20 +39,32 @@ check: setup-test
 demo: setup
 	$(MAKE) all
 	PATH="$(CURDIR)/$(BUILD):$$PATH" bash examples/demo.sh
+	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/pickplace/benchmark.py --check
 
 install: all
 	cmake --install $(BUILD)
 
 bench: all
+	scripts/setup-deps --bench
 	bash bench/run.sh $(BUILD)
 
 format:
 	find lib tools tests bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
 
 sanitize: setup-test
-	$(MAKE) all BUILD=build-asan CMAKE_FLAGS="-DEQ_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug"
-	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	  ctest --output-on-failure -j $(JOBS)
+	$(MAKE) all BUILD=build-asan CMAKE_FLAGS="-DEQ_SANITIZE=ON -DEQ_WERROR=ON"
+	rm -rf $(SANITIZER_LOGS) && mkdir -p $(SANITIZER_LOGS)
+	cd build-asan && \
+	  ASAN_OPTIONS=detect_leaks=1:exitcode=86:log_path=$(SANITIZER_LOGS)/asan \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:exitcode=87:log_path=$(SANITIZER_LOGS)/ubsan \
+	  ctest --output-on-failure -j $(JOBS) -L 'unit|cli'
+	@if [ -n "$$(ls -A $(SANITIZER_LOGS))" ]; then \
+	  echo "sanitize: sanitizer reports in $(SANITIZER_LOGS):" >&2; \
+	  head -n 30 $(SANITIZER_LOGS)/* >&2; exit 1; fi
+	@echo "sanitize: no sanitizer reports"
+
+fuzz:
+	bash tests/fuzz/run.sh -j $(JOBS) all $(FUZZ_SECONDS)
 
 clean:
-	rm -rf $(BUILD) build-asan
+	rm -rf $(BUILD) build-asan build-fuzz

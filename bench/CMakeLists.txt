@@ -2,3 +2,6 @@
 file(GLOB EQ_BENCH_SOURCES CONFIGURE_DEPENDS *_bench.cpp)
 add_executable(eq_bench ${EQ_BENCH_SOURCES})
 target_link_libraries(eq_bench PRIVATE eqlib eq_warnings benchmark::benchmark_main)
+# The decode-plus-encode floor of the whole-pipeline benchmarks (bench/run.sh).
+add_executable(eq_floor floor.cpp)
+target_link_libraries(eq_floor PRIVATE eqlib eq_warnings)

@@ -1,53 +1,129 @@
 #!/usr/bin/env bash
-# Whole-pipeline benchmarks of eq-tools: start-up latency and stream throughput, printed as a
-# table. Usage: bench/run.sh [BUILD_DIR]   (make bench runs it after building)
-# Inputs are made here from Debian's python3-skimage photos (no downloads). Figures are medians
-# on this machine; these machines are noisy, so compare rows of one run, not runs.
+# Whole-pipeline benchmarks of eq-tools against their floor and the Python way, in one run,
+# printed as a table. Usage: bench/run.sh [BUILD_DIR]   (make bench builds, then runs this)
+#
+# Rows: the latency of one eq-canon process on one 224x224 PNG photo; the throughput of
+# eq-canon (built-in scorer, C4) on 224x224 photo streams (PNG, PAM), Fashion-MNIST test
+# digits (PNG, PAM) and a record stream of 320x160 RGB images with height maps, on 1 and 2
+# threads; the ONNX CNN scorer when a model is there; RSS at 100 and 100,000 frames.
+# Columns: eq-canon; the floor (decode + encode alone, same reader and encoder: eq_floor, or
+# eq-canon -g C1 for records); bench/reference.py (numpy + OpenCV's Python module). Every
+# figure is a whole process, start-up included, as a user runs it (reference.py also prints
+# the time of its work alone, imports excluded, on stderr).
+# Inputs are made here from Debian's python3-skimage photos and dataset-fashion-mnist (no
+# downloads). Figures are medians; these machines are noisy, so compare rows of one run.
+# EQ_BENCH_RUNS (default 5) sets the number of runs per figure; EQ_BENCH_SCALE (default 1)
+# scales the number of frames of every input (0.1 for a quick run on a busy machine).
 set -euo pipefail
 build=$(cd "${1:-build}" && pwd)
 here=$(cd "$(dirname "$0")" && pwd)
+src=$(cd "$here/.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 py=/usr/bin/python3
+runs=${EQ_BENCH_RUNS:-5}
 data=/usr/lib/python3/dist-packages/skimage/data
 [ -f "$data/astronaut.png" ] || { echo "bench: python3-skimage is needed (scripts/setup-deps --test)" >&2; exit 2; }
+"$py" -c 'import cv2, numpy' 2>/dev/null || { echo "bench: python3-opencv and python3-numpy are needed" >&2; exit 2; }
+canon="$build/eq-canon"
+floor="$build/bench/eq_floor"
+[ -x "$floor" ] || { echo "bench: $floor is missing (build the eq_floor target; needs libbenchmark-dev)" >&2; exit 2; }
 
+echo "bench: making the inputs in $work ..." >&2
 "$py" "$here/make_inputs.py" "$data" "$work"
 
-# median of N wall-clock runs of a command, in milliseconds
-median_ms() {
-  local n=$1; shift
-  local times=()
-  for _ in $(seq "$n"); do
-    local t0 t1
-    t0=$(date +%s%N); "$@" > /dev/null; t1=$(date +%s%N)
-    times+=($(( (t1 - t0) / 1000 )))
-  done
-  printf '%s\n' "${times[@]}" | sort -n | awk '{a[NR]=$1} END {printf "%.2f", a[int((NR+1)/2)]/1000}'
+now_ns() { date +%s%N; }
+# seconds of one run of a shell command line
+seconds_of() {
+  local t0 t1
+  t0=$(now_ns)
+  bash -c "$1" >/dev/null
+  t1=$(now_ns)
+  awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.6f", (b - a) / 1e9}'
+}
+median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+# median seconds of $runs runs of a command line
+median_seconds() {
+  local i
+  for i in $(seq "$runs"); do seconds_of "$1"; echo; done | median
+}
+rate() { awk -v n="$1" -v s="$2" 'BEGIN {printf "%.0f", n / s}'; }
+mbs() { awk -v b="$1" -v s="$2" 'BEGIN {printf "%.0f", b / 1e6 / s}'; }
+
+printf '%-40s %10s %8s %10s %10s %8s %8s\n' "job (frames)" "eq-canon" "MB/s" "floor" "python" "vs floor" "vs py"
+printf '%-40s %10s %8s %10s %10s %8s %8s\n' "---" "frames/s" "" "frames/s" "frames/s" "" ""
+row() {  # LABEL FRAMES BYTES CANON_S FLOOR_S PYTHON_S
+  local c f p
+  c=$(rate "$2" "$4")
+  f=$([ -n "$5" ] && rate "$2" "$5" || echo -)
+  p=$([ -n "$6" ] && rate "$2" "$6" || echo -)
+  printf '%-40s %10s %8s %10s %10s %8s %8s\n' "$1" "$c" "$(mbs "$3" "$4")" "$f" "$p" \
+    "$([ "$f" != - ] && awk -v c="$c" -v f="$f" 'BEGIN {printf "%.0f%%", 100 * c / f}' || echo -)" \
+    "$([ "$p" != - ] && awk -v c="$c" -v p="$p" 'BEGIN {printf "%.1fx", c / p}' || echo -)"
 }
 
-row() { printf '%-52s %12s %12s\n' "$1" "$2" "$3"; }
-row "job" "median" "rate"
-row "---" "------" "----"
-
-ms=$(median_ms 21 "$build/eq-canon" -t "$work/t.json" "$work/photo224.png")
-row "eq-canon, one 224x224 PNG photo, whole process" "$ms ms" "-"
-ms=$(median_ms 21 /bin/true)
-row "/bin/true (process floor)" "$ms ms" "-"
-
-for stream in photos224.png photos224.pam gray28.pam; do
-  frames=$(cat "$work/$stream.count")
+for stream in photos224.png photos224.pam fashion.png fashion.pam; do
+  [ -f "$work/$stream" ] || continue
+  n=$(cat "$work/$stream.count")
   bytes=$(stat -c %s "$work/$stream")
-  for g in C4 D4; do
-    ms=$(median_ms 5 sh -c "'$build/eq-canon' -g $g '$work/$stream' > /dev/null")
-    fps=$(awk -v f="$frames" -v m="$ms" 'BEGIN {printf "%.0f frames/s", f / (m / 1000)}')
-    mbs=$(awk -v b="$bytes" -v m="$ms" 'BEGIN {printf "%.0f MB/s", b / 1e6 / (m / 1000)}')
-    row "eq-canon -g $g, $stream ($frames frames)" "$ms ms" "$fps"
-    row "" "" "$mbs"
+  fl=$(median_seconds "'$floor' '$work/$stream'")
+  for j in 1 2; do
+    c=$(median_seconds "'$canon' -j $j -t '$work/t.jsonl' '$work/$stream'")
+    p=$(median_seconds "'$py' '$here/reference.py' stream '$work/$stream' /dev/null /dev/null -j $j 2>/dev/null")
+    row "$stream ($n), -j $j" "$n" "$bytes" "$c" "$([ $j = 1 ] && echo "$fl")" "$p"
   done
-  ms=$(median_ms 5 sh -c "'$build/eq-canon' -g C1 '$work/$stream' > /dev/null")
-  fps=$(awk -v f="$frames" -v m="$ms" 'BEGIN {printf "%.0f frames/s", f / (m / 1000)}')
-  row "eq-canon -g C1 (decode + encode floor), $stream" "$ms ms" "$fps"
+done
+
+rec="$work/rec"
+n=$(cat "$rec/records.jsonl.count")
+bytes=$(du -cb "$rec"/rgb/* "$rec"/depth/* | tail -n 1 | cut -f1)
+mkdir -p "$work/out"
+args=(--records --image-field /image --image-field /height,interp=nearest -f /action/pick=pixel_point --overwrite -O "$work/out")
+fl=$(median_seconds "'$canon' -g C1 ${args[*]} '$rec/records.jsonl'")
+for j in 1 2; do
+  c=$(median_seconds "'$canon' -j $j ${args[*]} '$rec/records.jsonl'")
+  p=$(median_seconds "'$py' '$here/reference.py' records '$rec/records.jsonl' '$rec' '$work/pyout' -j $j 2>/dev/null")
+  row "320x160 RGB + height records ($n), -j $j" "$n" "$bytes" "$c" "$([ $j = 1 ] && echo "$fl")" "$p"
+done
+
+model="$src/examples/fashion-mnist/cnn.onnx"
+if [ ! -f "$model" ] || [ ! -f "$work/fashion.pam" ]; then
+  echo "(no ONNX CNN row: examples/fashion-mnist/cnn.onnx is not there)"
+elif ! "$canon" -m "onnx:$model" "$work/fashion.pam" >/dev/null 2>"$work/onnx.err"; then
+  echo "(no ONNX CNN row: eq-canon -m onnx: failed: $(head -n 1 "$work/onnx.err"))"
+else
+  n=$(cat "$work/fashion.pam.count")
+  bytes=$(stat -c %s "$work/fashion.pam")
+  for j in 1 2; do
+    c=$(median_seconds "'$canon' -j $j -m 'onnx:$model' '$work/fashion.pam'")
+    p=$([ $j = 1 ] && median_seconds "'$py' '$here/reference.py' cnn '$work/fashion.pam' /dev/null /dev/null '$model' dnn 2>/dev/null" || true)
+    row "ONNX CNN, fashion.pam ($n), -j $j" "$n" "$bytes" "$c" "" "$p"
+  done
+fi
+
+echo
+echo "Latency of one whole process on one 224x224 PNG photo (median of 50 runs):"
+lat() {
+  local i
+  for i in $(seq 50); do seconds_of "$1"; echo; done | median | awk '{printf "%.1f ms", $1 * 1000}'
+}
+printf '  %-44s %s\n' "eq-canon -t t.json photo.png > canon.png" "$(lat "'$canon' -t '$work/t.json' '$work/photo224.png'")"
+printf '  %-44s %s\n' "/bin/true (process floor)" "$(lat /bin/true)"
+printf '  %-44s %s\n' "python3 reference.py one (median of 5)" \
+  "$(for i in 1 2 3 4 5; do seconds_of "'$py' '$here/reference.py' one '$work/photo224.png' /dev/null /dev/null 2>/dev/null"; echo; done | median | awk '{printf "%.1f ms", $1 * 1000}')"
+
+echo
+echo "Memory (maximum RSS of eq-canon -j 2 on 28x28 PAM streams):"
+"$py" - "$work" <<'PY'
+import sys
+digit = b"P7\nWIDTH 28\nHEIGHT 28\nDEPTH 1\nMAXVAL 255\nTUPLTYPE GRAYSCALE\nENDHDR\n" + bytes(range(256)) * 3 + bytes(16)
+for n in (100, 100000):
+    with open(f"{sys.argv[1]}/rss{n}.pam", "wb") as f:
+        f.write(digit * n)
+PY
+for n in 100 100000; do
+  kb=$(/usr/bin/time -f %M "$canon" -j 2 "$work/rss$n.pam" 2>&1 >/dev/null | tail -n 1)
+  printf '  %-44s %s MB\n' "$n frames" "$(awk -v k="$kb" 'BEGIN {printf "%.1f", k / 1024}')"
 done
 
 if [ -x "$build/bench/eq_bench" ]; then

@@ -27,7 +27,8 @@ file(GLOB EQ_CLI_TESTS CONFIGURE_DEPENDS cli/*.sh)
 foreach(script ${EQ_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME cli.${name} COMMAND bash ${script})
-  set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS cli TIMEOUT 300)
+  set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS cli TIMEOUT 300
+                                    SKIP_RETURN_CODE 77)
 endforeach()
 
 file(GLOB EQ_MAN_PAGES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/man/*.[17])

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "eq/error.hpp"
+#include "eq/json_limits.hpp"
 #include "eq/record.hpp"
 
 namespace eq {
@@ -27,12 +28,9 @@ JsonLinesReader::~JsonLinesReader() = default;
 
 std::optional<nlohmann::json> JsonLinesReader::next() {
   std::string text;
-  while (std::getline(*m_in, text)) {
+  while (read_json_line(*m_in, text, m_name + " line " + std::to_string(m_line + 1),
+                        {kMaxJsonDepth, kMaxLineBytes})) {
     ++m_line;
-    if (text.size() > kMaxLineBytes) {
-      throw Error(m_name + " line " + std::to_string(m_line) + " is longer than " +
-                  std::to_string(kMaxLineBytes) + " bytes");
-    }
     if (text.find_first_not_of(" \t\r") == std::string::npos)
       continue;
     return parse_json(text, m_name + " line " + std::to_string(m_line));

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "eq/error.hpp"
+#include "eq/json_limits.hpp"
 
 namespace eq {
 namespace {
@@ -209,27 +210,30 @@ TransformRecord record_from_json(const json& j) {
 }
 
 json parse_json(const std::string& text_in, const std::string& source) {
+  check_json_limits(text_in, source);
   try {
     return json::parse(text_in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for 1e999
     std::string what = e.what();
-    const auto pos = what.find("parse error");
+    auto pos = what.find("parse error");
+    if (pos == std::string::npos && what.find("] ") != std::string::npos)
+      pos = what.find("] ") + 2;
     throw Error(source +
                 " is not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
   }
 }
 
 TransformRecord read_record_file(const std::string& path) {
+  const std::string name = path == "-" ? "the transform on standard input" : quote(path);
   std::string content;
   if (path == "-") {
-    content.assign(std::istreambuf_iterator<char>(std::cin), {});
+    content = read_json_text(std::cin, name);
   } else {
     std::ifstream in(path, std::ios::binary);
     if (!in)
       throw Error("cannot open transform " + quote(path) + ": " + std::strerror(errno));
-    content.assign(std::istreambuf_iterator<char>(in), {});
+    content = read_json_text(in, name);
   }
-  const std::string name = path == "-" ? "the transform on standard input" : quote(path);
   try {
     return record_from_json(parse_json(content, name));
   } catch (const UsageError& e) {

@@ -34,12 +34,13 @@ printf 'not an image\n' >"$tmp/text.png"
 printf '#!/bin/sh\ncat >/dev/null; echo "model weights missing" >&2; kill -SEGV $$\n' >"$tmp/crash"
 printf '#!/bin/sh\ncat >/dev/null; echo "no GPU" >&2; exit 3\n' >"$tmp/fail"
 printf '#!/bin/sh\ncat >/dev/null; echo "pick: 3 4"\n' >"$tmp/text"
+printf '#!/bin/sh\ncat >/dev/null; echo "loading weights" >&2\n' >"$tmp/silent"
 printf '#!/bin/sh\ncat >/dev/null; sleep 20\n' >"$tmp/slow"
 printf '#!/bin/sh\ncat >/dev/null; echo "{\\"place\\": [1, 2]}"\n' >"$tmp/wrong"
 printf '#!/bin/sh\ncat >/dev/null; head -c 3000000 /dev/zero\n' >"$tmp/flood"
-chmod +x "$tmp"/crash "$tmp"/fail "$tmp"/text "$tmp"/slow "$tmp"/wrong "$tmp"/flood
+chmod +x "$tmp"/silent "$tmp"/crash "$tmp"/fail "$tmp"/text "$tmp"/slow "$tmp"/wrong "$tmp"/flood
 
-trouble no-check "name a check: canon or policy" eq-check
+trouble no-check "name a check: canon, policy, scorer or runs" eq-check
 trouble unknown-check "unknown check 'polcy' (did you mean 'policy'?)" eq-check polcy "$scene"
 trouble unknown-option "--frobnicate" eq-check canon --frobnicate "$scene"
 trouble unknown-group "'X4'" eq-check canon -g X4 "$scene"
@@ -67,6 +68,12 @@ trouble policy-exit "exited with status 3 on the canonical image of '$scene' as 
   eq-check policy -s "$schema" "$scene" -- "$tmp/fail"
 trouble policy-not-json "printed \"pick: 3 4\" on '$scene' as given, which is not one JSON document" \
   eq-check policy --raw -s "$schema" "$scene" -- "$tmp/text"
+trouble policy-silent "printed no action on '$scene' as given; its stderr says: loading weights" \
+  eq-check policy --raw -s "$schema" "$scene" -- "$tmp/silent"
+trouble policy-timeout-wrapped "timed out after 0.5 s on the canonical image of '$scene' as given" \
+  eq-check policy --timeout 0.5 -s "$schema" "$scene" -- "$tmp/slow"
+trouble runs-unknown-check "(did you mean 'runs'?)" eq-check rns "$scene"
+trouble sheet-stdout "--sheet needs a file name" eq-check canon --sheet - "$scene"
 trouble policy-timeout "timed out after 0.5 s on '$scene' as given" \
   eq-check policy --raw --timeout 0.5 -s "$schema" "$scene" -- "$tmp/slow"
 trouble policy-flood "printed more than 1048576 bytes" eq-check policy --raw -s "$schema" "$scene" -- "$tmp/flood"

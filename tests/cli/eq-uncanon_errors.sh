@@ -75,7 +75,7 @@ expect 1 "the transform '$tmp/empty.json' holds no transform record" "$ok" -t "$
 
 # Usage errors.
 expect 2 "--transform is required" "$ok" -f /pick=pixel_point
-expect 2 "no fields to map: give -s SCHEMA or -f POINTER=TYPE" "$ok" "${t[@]}"
+expect 2 "no fields to map: give --preset NAME, -s SCHEMA or -f POINTER=TYPE" "$ok" "${t[@]}"
 expect 2 "the transform and the actions cannot both come from standard input" "$ok" -t - -f /pick=pixel_point
 expect 2 "--bogus" "$ok" "${t[@]}" -f /pick=pixel_point --bogus
 

@@ -12,6 +12,7 @@
 #                     or scikit-image's coffee.png when there is none
 #   pick_policy.py    $EQ_SOURCE_DIR/examples/policy/pick_policy.py (a non-equivariant policy
 #                     that reads an image on stdin and prints {"pick":[x,y],"angle":rad})
+#   top_light.py      $EQ_SOURCE_DIR/examples/scorers/top_light.py (an external scorer program)
 #   pick.schema.json  $EQ_SOURCE_DIR/examples/pick.schema.json, or an equivalent schema
 #                     (/pick pixel_point, /angle planar_angle) when the file is not there yet
 # Only perl and coreutils are needed; python is used only to find scikit-image's data when it
@@ -48,6 +49,9 @@ cp "${scene:-$data/coffee.png}" "$dir/scene.png"
 
 if [ -r "$src/examples/policy/pick_policy.py" ]; then
   cp "$src/examples/policy/pick_policy.py" "$dir/pick_policy.py"
+fi
+if [ -r "$src/examples/scorers/top_light.py" ]; then
+  cp "$src/examples/scorers/top_light.py" "$dir/top_light.py"
 fi
 if [ -r "$src/examples/pick.schema.json" ]; then
   cp "$src/examples/pick.schema.json" "$dir/pick.schema.json"

@@ -114,9 +114,11 @@ TEST(ActionSchema, NamesBadFields) {
             "the schema field 1 (/a) has no \"type\"");
   EXPECT_EQ(error_of([] { parse(R"({"fields": [{"path": "a", "type": "invariant"}]})"); }),
             "the schema field 1 (a): the pointer 'a' must start with '/' (did you mean '/a'?)");
-  EXPECT_EQ(error_of([] { parse(R"({"fields": [{"path": "/a", "type": "pixel_piont"}]})"); }),
-            "the schema field 1 (/a): unknown field type 'pixel_piont' (did you mean "
-            "'pixel_point'?); the types are pixel_point, pixel_vector, planar_angle, invariant");
+  EXPECT_EQ(
+      error_of([] { parse(R"({"fields": [{"path": "/a", "type": "pixel_piont"}]})"); }),
+      "the schema field 1 (/a): unknown field type 'pixel_piont' (did you mean "
+      "'pixel_point'?); the types are pixel_point, pixel_vector, planar_angle, world_point, "
+      "world_vector, yaw, quaternion, axis_angle, euler, rotation_matrix, pose, map, invariant");
   EXPECT_EQ(error_of([] { Schema::from_shorthands({"/a=planar_angle,unit=deg"}); }),
             "the field '/a=planar_angle,unit=deg': planar_angle has no attribute \"unit\" (did you "
             "mean 'units'?)");
@@ -192,8 +194,9 @@ TEST(ActionSchema, ReadsArgumentsInlineOrFromFiles) {
                               "units": "rad"}, {"path": "/p", "type": "nope"}]})";
   EXPECT_EQ(error_of([&] { Schema::from_argument(path.string()); }),
             "the schema '" + path.string() +
-                "' field 2 (/p): unknown field type 'nope'; the types are pixel_point, "
-                "pixel_vector, planar_angle, invariant");
+                "' field 2 (/p): unknown field type 'nope' (did you mean 'pose'?); the types are "
+                "pixel_point, pixel_vector, planar_angle, world_point, world_vector, yaw, "
+                "quaternion, axis_angle, euler, rotation_matrix, pose, map, invariant");
   std::filesystem::remove(path);
   EXPECT_EQ(error_of([&] { Schema::from_argument(path.string()); }),
             "cannot open the schema '" + path.string() + "': No such file or directory");

@@ -213,7 +213,9 @@ TEST(ActionInvariant, PassesThroughAndCompares) {
 
 TEST(ActionFieldTypes, RegistryListsEveryType) {
   EXPECT_EQ(field_type_names(),
-            (std::vector<std::string>{"pixel_point", "pixel_vector", "planar_angle", "invariant"}));
+            (std::vector<std::string>{"pixel_point", "pixel_vector", "planar_angle", "world_point",
+                                      "world_vector", "yaw", "quaternion", "axis_angle", "euler",
+                                      "rotation_matrix", "pose", "map", "invariant"}));
   EXPECT_EQ(find_field_type("planar_angle", "here").attributes,
             (std::vector<std::string>{"units", "sense", "period", "wrap"}));
   try {
@@ -222,7 +224,8 @@ TEST(ActionFieldTypes, RegistryListsEveryType) {
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()),
               "the field /v: unknown field type 'pixel_piont' (did you mean 'pixel_point'?); the "
-              "types are pixel_point, pixel_vector, planar_angle, invariant");
+              "types are pixel_point, pixel_vector, planar_angle, world_point, world_vector, yaw, "
+              "quaternion, axis_angle, euler, rotation_matrix, pose, map, invariant");
   }
 }
 

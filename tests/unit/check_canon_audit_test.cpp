@@ -2,11 +2,19 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
+#include "eq/check/margins.hpp"
 #include "eq/check/pipeline.hpp"
+#include "eq/check/report.hpp"
+#include "eq/error.hpp"
 #include "eq/score/moments.hpp"
+#include "io_support.hpp"
+#include "test_support.hpp"
 
 namespace eq::check {
 namespace {
@@ -131,6 +139,102 @@ TEST(CheckCanonAudit, TurnedCopiesKeepTheirCanvas) {
   EXPECT_EQ(describe_element(Group::parse("C4"), 3), "3 (270 deg)");
   EXPECT_EQ(describe_element(Group::parse("D4"), 5), "5 (mirror, then 90 deg)");
   EXPECT_EQ(describe_element(Group::parse("C8"), 1), "1 (45 deg)");
+}
+
+TEST(CheckCanonAudit, EveryRecordsMarginIsKeptAndTheTiesListed) {
+  MomentsScorer scorer;
+  const auto r = audit_canonicalizer(asymmetric_scene(), "scene.png",
+                                     options_for("D4", CanvasPolicy::square), scorer);
+  ASSERT_EQ(r.margins.size(), 9u);  // I and its 8 turned copies
+  ASSERT_TRUE(r.margin);
+  EXPECT_EQ(r.margins[0], *r.margin);
+  for (double m : r.margins)
+    EXPECT_EQ(m, *r.margin);  // exact: the scores are permuted, so every margin is the same
+  EXPECT_EQ(r.tied, std::vector<int>{r.element});
+  EXPECT_FALSE(r.input_ambiguous);
+  EXPECT_TRUE(r.ambiguous_elements.empty());
+
+  const cv::Mat flat(10, 10, CV_8UC1, cv::Scalar(50));
+  const auto f =
+      audit_canonicalizer(flat, "flat.png", options_for("C4", CanvasPolicy::square), scorer);
+  EXPECT_TRUE(f.input_ambiguous);
+  EXPECT_EQ(f.tied, (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_EQ(f.ambiguous_elements, (std::vector<int>{0, 1, 2, 3}));
+
+  CanonAudit audit;
+  audit.options = options_for("C4", CanvasPolicy::square);
+  audit.images = {r, f};
+  const nlohmann::json json = to_json(audit);
+  EXPECT_EQ(json["ambiguous_images"], nlohmann::json::array({"flat.png"}));
+  EXPECT_EQ(json["margins"]["count"], 14);
+  EXPECT_EQ(json["margins"]["histogram"][0]["count"], 5);  // flat.png's five zero margins
+  EXPECT_EQ(json["margins"]["quantiles"]["p0"], 0.0);
+  std::ostringstream text;
+  print_report(audit, text);
+  EXPECT_NE(text.str().find("ambiguous: flat.png: margin 0, elements 0 1 2 3 tied"),
+            std::string::npos)
+      << text.str();
+  EXPECT_NE(text.str().find("margins over 14 records:"), std::string::npos) << text.str();
+}
+
+TEST(CheckCanonAudit, TheMarginDistributionByHand) {
+  const std::vector<double> margins = {0.0, 1e-12, 5e-7, 2e-3, 0.5, 0.5, 3.0};
+  const MarginDistribution d = margin_distribution(margins, 1e-9);
+  EXPECT_EQ(d.count, 7);
+  // Bins: <=1e-9, (1e-9,1e-6], (1e-6,1e-5], (1e-5,1e-4], (1e-4,1e-3], (1e-3,1e-2], (1e-2,0.1],
+  // (0.1,1], (1,inf).
+  ASSERT_EQ(d.bins.size(), 9u);
+  std::vector<long> counts;
+  for (const auto& b : d.bins)
+    counts.push_back(b.count);
+  EXPECT_EQ(counts, (std::vector<long>{2, 1, 0, 0, 0, 1, 0, 2, 1}));
+  EXPECT_EQ(d.bins[0].high, 1e-9);
+  EXPECT_EQ(d.bins[1].low, 1e-9);
+  EXPECT_TRUE(std::isinf(d.bins.back().high));
+  ASSERT_EQ(d.quantiles.size(), 7u);
+  EXPECT_EQ(d.quantiles[0].second, 0.0);
+  EXPECT_EQ(d.quantiles[3].second, 2e-3);  // the median of 7 values is the 4th
+  EXPECT_EQ(d.quantiles[6].second, 3.0);
+  // A large tie tolerance swallows the small decades.
+  EXPECT_EQ(margin_distribution(margins, 0.05).bins.size(), 4u);
+}
+
+TEST(CheckCanonAudit, ImagesFromARecordStream) {
+  const std::string dir = iotest::temp_dir();
+  std::filesystem::create_directories(dir + "/obs");
+  cv::Mat bgr;
+  cv::cvtColor(asymmetric_scene(), bgr, cv::COLOR_RGB2BGR);
+  cv::imwrite(dir + "/obs/a.png", bgr);
+  iotest::write_file(dir + "/records.jsonl",
+                     "{\"image\": \"obs/a.png\", \"action\": {}}\n\n"
+                     "{\"frame\": {\"rgb\": \"" +
+                         dir + "/obs/a.png\"}, \"image\": \"obs/a.png\"}\n");
+  MomentsScorer scorer;
+  InputSet inputs;
+  inputs.records = dir + "/records.jsonl";
+  const CanonAudit audit = run_canon_audit(inputs, options_for("C4", CanvasPolicy::square), scorer);
+  ASSERT_EQ(audit.images.size(), 2u);
+  EXPECT_EQ(audit.images[0].image, "obs/a.png");
+  EXPECT_EQ(audit.images[0].size, cv::Size(16, 12));
+  EXPECT_EQ(audit.violations(), 0);
+
+  inputs.image_field = "/frame/rgb";  // the first record has no such field
+  const std::string message = test::error_of(
+      [&] { run_canon_audit(inputs, options_for("C4", CanvasPolicy::square), scorer); });
+  EXPECT_NE(message.find("line 1 has no image path at '/frame/rgb'"), std::string::npos) << message;
+  inputs.image_field = "image";
+  EXPECT_THROW(run_canon_audit(inputs, options_for("C4", CanvasPolicy::square), scorer),
+               UsageError);
+}
+
+TEST(CheckCanonAudit, RelativeRecordPaths) {
+  EXPECT_EQ(resolve_record_path("obs/a.png", "/data/run/records.jsonl", ""), "/data/run/obs/a.png");
+  EXPECT_EQ(resolve_record_path("obs/a.png", "/data/run/records.jsonl", "/elsewhere"),
+            "/elsewhere/obs/a.png");
+  EXPECT_EQ(resolve_record_path("/abs/a.png", "/data/run/records.jsonl", "/elsewhere"),
+            "/abs/a.png");
+  EXPECT_EQ(resolve_record_path("obs/a.png", "-", ""), "obs/a.png");
+  EXPECT_EQ(resolve_record_path("a.png", "records.jsonl", ""), "a.png");
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "eq/action/document_reader.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -7,6 +8,7 @@
 #include <iterator>
 
 #include "eq/error.hpp"
+#include "eq/json_limits.hpp"
 
 namespace eq::action {
 namespace {
@@ -36,12 +38,9 @@ DocumentReader::~DocumentReader() = default;
 
 std::optional<std::string> DocumentReader::next_line() {
   std::string text;
-  while (std::getline(*m_in, text)) {
+  while (read_json_line(*m_in, text, m_name + " line " + std::to_string(m_line + 1),
+                        {kMaxJsonDepth, kMaxBytes})) {
     ++m_line;
-    if (text.size() > kMaxBytes) {
-      throw Error(m_name + " line " + std::to_string(m_line) + " is longer than " +
-                  std::to_string(kMaxBytes) + " bytes");
-    }
     if (!blank(text)) {
       return text;
     }
@@ -65,16 +64,15 @@ std::optional<Json> DocumentReader::next() {
   if (m_mode == Mode::lines) {
     return parse_document(*text, m_name + " line " + std::to_string(m_line));
   }
+  check_json_limits(*text, m_name + " line " + std::to_string(m_line));
   Json first = Json::parse(*text, nullptr, false);
   if (!first.is_discarded()) {
     m_mode = Mode::lines;
     return first;
   }
   m_mode = Mode::document;
-  std::string rest(std::istreambuf_iterator<char>(*m_in), {});
-  if (m_in->bad()) {
-    throw Error("reading " + m_name + " failed: " + std::strerror(errno));
-  }
+  const std::string rest =
+      read_json_text(*m_in, m_name, {kMaxJsonDepth, kMaxBytes - std::min(kMaxBytes, text->size())});
   if (text->size() + rest.size() > kMaxBytes) {
     throw Error(m_name + " is longer than " + std::to_string(kMaxBytes) + " bytes");
   }

@@ -3,8 +3,11 @@
 #include <cmath>
 
 #include "eq/action/invariant.hpp"
+#include "eq/action/map_field.hpp"
+#include "eq/action/orientation.hpp"
 #include "eq/action/pixel.hpp"
 #include "eq/action/planar_angle.hpp"
+#include "eq/action/world.hpp"
 #include "eq/cli.hpp"
 #include "eq/error.hpp"
 
@@ -12,9 +15,10 @@ namespace eq::action {
 
 const std::vector<FieldTypeInfo>& field_types() {
   static const std::vector<FieldTypeInfo> types = {
-      pixel_point_type(),
-      pixel_vector_type(),
-      planar_angle_type(),
+      pixel_point_type(),     pixel_vector_type(), planar_angle_type(),
+      world_point_type(),     world_vector_type(), yaw_type(),
+      quaternion_type(),      axis_angle_type(),   euler_type(),
+      rotation_matrix_type(), pose_type(),         map_type(),
       invariant_type(),
   };
   return types;

@@ -39,6 +39,8 @@ class FieldType {
   virtual Json apply(const Json& value, const FrameMap& map, const std::string& where) const = 0;
   // How far apart two values of this field are, in unit(); throws like apply().
   virtual double distance(const Json& a, const Json& b, const std::string& where) const = 0;
+  // True when apply() needs the frames' pixel-to-world calibration (FrameMap::world).
+  virtual bool needs_world() const { return false; }
   // Writes the type's own attributes, defaults filled in, into a field description.
   virtual void describe(Json& field) const = 0;
 };

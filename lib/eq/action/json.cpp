@@ -1,6 +1,7 @@
 #include "eq/action/json.hpp"
 
 #include "eq/error.hpp"
+#include "eq/json_limits.hpp"
 
 namespace eq::action {
 
@@ -14,11 +15,15 @@ std::string show(const Json& value) {
 }
 
 Json parse_document(const std::string& text, const std::string& source) {
+  check_json_limits(text, source);
   try {
     return Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, or out_of_range for 1e999
     const std::string what = e.what();
-    const auto pos = what.find("parse error");
+    auto pos = what.find("parse error");
+    if (pos == std::string::npos && what.find("] ") != std::string::npos) {
+      pos = what.find("] ") + 2;
+    }
     throw Error(source +
                 " is not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
   }

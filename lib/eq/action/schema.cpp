@@ -1,7 +1,9 @@
 #include "eq/action/schema.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -41,6 +43,13 @@ Schema::Field parse_field(const Json& description, const std::string& where) {
   }
   const FieldTypeInfo& info = find_field_type(*type, where);
   field.type = info.name;
+  if (attributes.has("optional")) {
+    const Json* optional = attributes.find("optional");
+    if (!optional->is_boolean()) {
+      attributes.bad("optional", "true or false");
+    }
+    field.optional = optional->get<bool>();
+  }
   if (const auto range = attributes.index_range("slice")) {
     field.slice = Slice{range->first, range->second};
   }
@@ -51,7 +60,7 @@ Schema::Field parse_field(const Json& description, const std::string& where) {
                                 " has " + std::to_string(components) +
                                 (components == 1 ? " component)" : " components)"));
   }
-  std::vector<std::string> known = {"path", "type", "slice"};
+  std::vector<std::string> known = {"path", "type", "slice", "optional"};
   known.insert(known.end(), info.attributes.begin(), info.attributes.end());
   attributes.check_all_read(info.name, known);
   return field;
@@ -139,16 +148,17 @@ std::string Schema::Field::label(const Pointer& concrete) const {
   return text.empty() ? "the action" : text;
 }
 
-Schema Schema::from_json(const Json& schema, const std::string& source) {
+Schema Schema::from_json(const Json& schema, const std::string& source, const std::string& folder) {
   if (!schema.is_object()) {
     throw Error(source + " must be a JSON object {\"fields\": [...]}, not " + show(schema));
   }
   for (const auto& [key, value] : schema.items()) {
-    const std::vector<std::string> keys = {"fields", "name", "description"};
-    if (key != "fields" && key != "name" && key != "description") {
+    const std::vector<std::string> keys = {"fields", "name", "description", "calibration",
+                                           "normalization"};
+    if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
       throw Error(source + " has an unknown key \"" + key + "\"" + did_you_mean(key, keys));
     }
-    if (key != "fields" && !value.is_string()) {
+    if ((key == "name" || key == "description") && !value.is_string()) {
       throw Error(source + "'s \"" + key + "\" must be a string, not " + show(value));
     }
   }
@@ -173,6 +183,18 @@ Schema Schema::from_json(const Json& schema, const std::string& source) {
     }
     out.m_fields.push_back(parse_field(description, where));
   }
+  if (auto calibration = schema.find("calibration"); calibration != schema.end()) {
+    out.m_calibration = Calibration::from_json(*calibration, source + "'s \"calibration\"");
+  }
+  if (auto normalization = schema.find("normalization"); normalization != schema.end()) {
+    if (!normalization->is_array()) {
+      throw Error(source + "'s \"normalization\" must be an array, not " + show(*normalization));
+    }
+    for (std::size_t i = 0; i < normalization->size(); ++i) {
+      out.m_normalizations.push_back(Normalization::from_json(
+          (*normalization)[i], source + " normalization " + std::to_string(i + 1), folder));
+    }
+  }
   return out;
 }
 
@@ -190,7 +212,8 @@ Schema Schema::from_argument(const std::string& argument) {
     throw Error("reading the schema " + quote(argument) + " failed");
   }
   const std::string source = "the schema " + quote(argument);
-  return from_json(parse_document(text, source), source);
+  return from_json(parse_document(text, source), source,
+                   std::filesystem::path(argument).parent_path().string());
 }
 
 Schema Schema::from_shorthands(const std::vector<std::string>& shorthands) {
@@ -204,26 +227,90 @@ Schema Schema::from_shorthands(const std::vector<std::string>& shorthands) {
 
 void Schema::append(const Schema& other) {
   m_fields.insert(m_fields.end(), other.m_fields.begin(), other.m_fields.end());
+  m_normalizations.insert(m_normalizations.end(), other.m_normalizations.begin(),
+                          other.m_normalizations.end());
+  if (other.m_calibration) {
+    if (m_calibration) {
+      throw Error("two calibrations (a preset's and a schema's): give one");
+    }
+    m_calibration = other.m_calibration;
+  }
+}
+
+bool Schema::needs_bounds() const {
+  return std::any_of(m_normalizations.begin(), m_normalizations.end(),
+                     [](const Normalization& n) { return n.needs_bounds(); });
+}
+
+bool Schema::needs_world() const {
+  return std::any_of(m_fields.begin(), m_fields.end(),
+                     [](const Field& f) { return f.behaviour->needs_world(); });
+}
+
+void Schema::set_bounds(const Bounds& bounds, const std::string& source) {
+  for (auto& n : m_normalizations) {
+    if (n.needs_bounds()) {
+      n.set_bounds(bounds, source);
+    }
+  }
 }
 
 Json Schema::apply(const Json& action, const FrameMap& map) const {
-  Json out = action;
+  ApplyReport report;
+  return apply(action, map, report);
+}
+
+Json Schema::apply(const Json& action, const FrameMap& map, ApplyReport& report) const {
+  Json plain = action;
+  for (const auto& n : m_normalizations) {
+    n.unnormalize(plain);
+  }
+  Json out = plain;
   Claims claims;
   for (const auto& field : m_fields) {
+    std::vector<Pointer> places;
+    try {
+      places = field.pointer.expand(plain);
+    } catch (const Error&) {
+      if (!field.optional) {
+        throw;
+      }
+    }
     // Read from the action as given (so messages show its values), write into the copy.
-    for (const Pointer& at : field.pointer.expand(action)) {
+    for (const Pointer& at : places) {
       const std::string label = field.label(at);
       claims.claim(at, field.slice, label);
-      const Json value = read_value(at.get(action), field, at);
+      const Json value = read_value(at.get(plain), field, at);
       write_value(at.get(out), field, field.behaviour->apply(value, map, label));
     }
+  }
+  for (const auto& n : m_normalizations) {
+    n.normalize(out, report.out_of_bounds);
   }
   return out;
 }
 
-std::vector<FieldDistance> Schema::compare(const Json& a, const Json& b) const {
+std::vector<FieldDistance> Schema::compare(const Json& normalised_a,
+                                           const Json& normalised_b) const {
+  // Distances are of the actions as executed: un-normalised (when the bounds are known).
+  Json a = normalised_a;
+  Json b = normalised_b;
+  if (!needs_bounds()) {
+    for (const auto& n : m_normalizations) {
+      n.unnormalize(a);
+      n.unnormalize(b);
+    }
+  }
   std::vector<FieldDistance> out;
   for (const auto& field : m_fields) {
+    if (field.optional) {
+      try {
+        field.pointer.expand(a);
+        field.pointer.expand(b);
+      } catch (const Error&) {
+        continue;  // absent from one of them: nothing to compare
+      }
+    }
     const auto in_a = field.pointer.expand(a, "the first action");
     const auto in_b = field.pointer.expand(b, "the second action");
     for (const Pointer& at : in_a) {
@@ -251,10 +338,24 @@ Json Schema::to_json() const {
     if (field.slice) {
       description["slice"] = Json::array({field.slice->begin, field.slice->end});
     }
+    if (field.optional) {
+      description["optional"] = true;
+    }
     field.behaviour->describe(description);
     fields.push_back(description);
   }
-  return Json{{"fields", fields}};
+  Json out = Json{{"fields", fields}};
+  if (m_calibration) {
+    out["calibration"] = m_calibration->to_json();
+  }
+  if (!m_normalizations.empty()) {
+    Json list = Json::array();
+    for (const auto& n : m_normalizations) {
+      list.push_back(n.to_json());
+    }
+    out["normalization"] = list;
+  }
+  return out;
 }
 
 }  // namespace eq::action

@@ -16,11 +16,21 @@
 //      {"path": "/flat", "type": "pixel_point", "slice": [0, 2]},    // components 0 and 1
 //      {"path": "/flat", "type": "planar_angle", "slice": [2, 3]},   // component 2
 //      {"path": "/gripper", "type": "invariant"}],
-//    "name": "...", "description": "..."}                             // optional
+//    "name": "...", "description": "...",                             // optional
+//    "calibration": {...},        // pixel-to-world maps for world types (calibration.hpp)
+//    "normalization": [{...}]}    // normalised components (normalization.hpp)
 // The types and their attributes are the registry's (field_type.hpp): pixel_point,
-// pixel_vector (pixel.hpp), planar_angle (planar_angle.hpp), invariant (invariant.hpp).
+// pixel_vector (pixel.hpp), planar_angle (planar_angle.hpp), world_point, world_vector, yaw
+// (world.hpp), quaternion, axis_angle, euler, rotation_matrix, pose (orientation.hpp), map
+// (map_field.hpp), invariant (invariant.hpp).
+//
+// Order of work in apply(): the normalised vectors are un-normalised, every field is mapped
+// (each read from the un-normalised action), then the vectors are re-normalised; components
+// that leave [-1, 1] are reported in the ApplyReport, not clipped.
 // "slice": [begin, end] selects components begin..end-1 of a numeric array; it must span as
-// many components as the type reads. Two fields may not name the same value (or one value
+// many components as the type reads. "optional": true lets a field be absent from an action
+// (a preset naming fields some policies print and others do not); by default a field that
+// names nothing is an error. Two fields may not name the same value (or one value
 // inside another) in an action: that would map it twice.
 //
 // Mapping: `map` is a TransformRecord's from_canonical (canonical -> original, eq-uncanon) or
@@ -32,9 +42,11 @@
 #include <string>
 #include <vector>
 
+#include "eq/action/calibration.hpp"
 #include "eq/action/field_type.hpp"
 #include "eq/action/frame_map.hpp"
 #include "eq/action/json.hpp"
+#include "eq/action/normalization.hpp"
 #include "eq/action/pointer.hpp"
 
 namespace eq::action {
@@ -48,6 +60,11 @@ struct FieldDistance {
   double distance = 0.0;
 };
 
+// What apply() found besides the mapped action.
+struct ApplyReport {
+  std::vector<OutOfBounds> out_of_bounds;
+};
+
 class Schema {
  public:
   struct Slice {
@@ -59,19 +76,23 @@ class Schema {
     std::optional<Slice> slice;
     std::string type;  // the registry name
     std::shared_ptr<const FieldType> behaviour;
+    bool optional = false;
 
     // How messages and distances name the value at `concrete`: "/flat[0:2]".
     std::string label(const Pointer& concrete) const;
   };
 
   // Parses a schema document; throws eq::Error naming `source`, the field and the bad value.
-  static Schema from_json(const Json& schema, const std::string& source = "the schema");
+  // Relative file names in it (normalization files) are taken against `folder`.
+  static Schema from_json(const Json& schema, const std::string& source = "the schema",
+                          const std::string& folder = "");
   // Parses a schema argument: inline JSON (starting with '{') or a file path.
   static Schema from_argument(const std::string& argument);
   // Parses field shorthands "POINTER=TYPE[,key=value...]" (shorthand.hpp).
   static Schema from_shorthands(const std::vector<std::string>& shorthands);
 
-  // Adds the fields of `other` after this schema's.
+  // Adds the fields and normalisations of `other` after this schema's, and its calibration;
+  // throws eq::Error when both have a calibration.
   void append(const Schema& other);
   bool empty() const { return m_fields.empty(); }
   const std::vector<Field>& fields() const { return m_fields; }
@@ -80,6 +101,15 @@ class Schema {
   // is. Throws eq::Error naming the pointer when a named field is missing or has the wrong
   // shape, or when two fields name the same value.
   Json apply(const Json& action, const FrameMap& map) const;
+  Json apply(const Json& action, const FrameMap& map, ApplyReport& report) const;
+
+  // The calibration, or null when the schema has none.
+  const Calibration* calibration() const { return m_calibration ? &*m_calibration : nullptr; }
+  // True when a normalisation waits for bounds from the command line; set_bounds() gives them.
+  bool needs_bounds() const;
+  // True when a field needs the pixel-to-world calibration.
+  bool needs_world() const;
+  void set_bounds(const Bounds& bounds, const std::string& source);
 
   // Per-field distances between two actions of this schema (for eq-check), one entry per
   // concrete value in a's order. Throws eq::Error like apply(), naming "the first action" or
@@ -91,6 +121,8 @@ class Schema {
 
  private:
   std::vector<Field> m_fields;
+  std::optional<Calibration> m_calibration;
+  std::vector<Normalization> m_normalizations;
 };
 
 }  // namespace eq::action

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "eq/error.hpp"
+#include "eq/json_limits.hpp"
 
 namespace eq::action {
 namespace {
@@ -61,6 +62,7 @@ Json parse_shorthand(const std::string& shorthand) {
     if (field.contains(key)) {
       throw Error(where + " gives \"" + key + "\" twice");
     }
+    check_json_limits(text, where);
     Json value = Json::parse(text, nullptr, false);
     field[key] = value.is_discarded() ? Json(text) : value;
   }

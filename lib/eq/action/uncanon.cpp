@@ -2,12 +2,17 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <optional>
 
+#include "eq/action/calibration.hpp"
 #include "eq/action/document_reader.hpp"
+#include "eq/action/presets.hpp"
 #include "eq/action/schema.hpp"
 #include "eq/action/transform_list.hpp"
+#include "eq/cli.hpp"
 #include "eq/error.hpp"
+#include "eq/io/frame_reader.hpp"
 
 namespace eq::action {
 namespace {
@@ -20,19 +25,101 @@ void write_line(const Json& action, std::FILE* out) {
   }
 }
 
-}  // namespace
-
-void uncanon(const UncanonOptions& options, std::FILE* out) {
+Schema read_schema(const UncanonOptions& options) {
   Schema schema;
+  std::string needs;
+  if (!options.world.preset.empty()) {
+    const PresetInfo& preset = find_preset(options.world.preset);
+    schema = Schema::from_json(parse_document(preset.schema, "the preset " + quote(preset.name)),
+                               "the preset " + quote(preset.name));
+    needs = preset.needs;
+  }
   if (!options.schema.empty()) {
-    schema = Schema::from_argument(options.schema);
+    schema.append(Schema::from_argument(options.schema));
   }
   schema.append(Schema::from_shorthands(options.fields));
   if (schema.empty()) {
-    throw UsageError("no fields to map: give -s SCHEMA or -f POINTER=TYPE");
+    throw UsageError("no fields to map: give --preset NAME, -s SCHEMA or -f POINTER=TYPE");
   }
+  if (schema.needs_world() && !schema.calibration()) {
+    throw UsageError(!needs.empty() ? needs
+                                    : "the schema's world fields need the pixel-to-world "
+                                      "calibration: add a \"calibration\" to the schema");
+  }
+  if (schema.needs_bounds()) {
+    if (options.world.bounds.empty()) {
+      throw UsageError(
+          "the schema's normalisation needs bounds: give --bounds FILE (for "
+          "OpenVLA-OFT, its dataset_statistics.json)");
+    }
+    schema.set_bounds(read_bounds_file(options.world.bounds, options.world.bounds_key),
+                      "the bounds " + quote(options.world.bounds));
+  } else if (!options.world.bounds.empty()) {
+    throw UsageError(
+        "--bounds is for a normalisation without bounds of its own (as in --preset "
+        "openvla-libero); this schema has none");
+  }
+  if (!options.world.bounds_key.empty() && options.world.bounds.empty()) {
+    throw UsageError("--bounds-key needs --bounds FILE");
+  }
+  return schema;
+}
+
+cv::Mat read_heightmap(const std::string& path) {
+  if (path.empty()) {
+    return {};
+  }
+  io::Frame frame = io::read_image_file(path);
+  if (frame.image.channels() != 1) {
+    throw Error("the heightmap " + quote(path) + " must have 1 channel, not " +
+                std::to_string(frame.image.channels()));
+  }
+  return frame.image;
+}
+
+// "/actions/0/1 = 1.0234, /actions/2/0 = -1.1"
+std::string out_of_bounds_text(const std::vector<OutOfBounds>& list) {
+  std::string text;
+  for (const auto& o : list) {
+    text += (text.empty() ? "" : ", ") + o.path + " = " + show(Json(o.value));
+  }
+  return text;
+}
+
+}  // namespace
+
+void WorldOptions::add_to(CLI::App& app) {
+  app.add_option("--preset", preset,
+                 "the schema of a published policy: cliport, openvla-libero, rt1, pusht, rlbench "
+                 "(see eq-uncanon(1), PRESETS)")
+      ->type_name("NAME");
+  app.add_option("--bounds", bounds,
+                 "per-component bounds (q01/q99) of a normalisation, e.g. OpenVLA-OFT's "
+                 "dataset_statistics.json")
+      ->type_name("FILE");
+  app.add_option("--bounds-key", bounds_key, "the data set of --bounds FILE to use")
+      ->type_name("KEY");
+  app.add_option("--heightmap", heightmap,
+                 "a 1-channel height map (metres above z_min) of the frame the actions are "
+                 "mapped into, for z=heightmap fields")
+      ->type_name("FILE");
+  app.add_option("--map-dir", map_dir, "write turned map files (map fields) into DIR")
+      ->type_name("DIR");
+}
+
+void uncanon(const UncanonOptions& options, std::FILE* out) {
+  Schema schema = read_schema(options);
   if (options.transform == "-" && options.input == "-") {
     throw UsageError("the transform and the actions cannot both come from standard input");
+  }
+  if (!options.world.map_dir.empty() && !std::filesystem::is_directory(options.world.map_dir)) {
+    throw Error("the map folder " + quote(options.world.map_dir) + " is not a directory");
+  }
+  const cv::Mat heightmap = read_heightmap(options.world.heightmap);
+  const Calibration* calibration = schema.calibration();
+  if (calibration && !calibration->approximation.empty() && schema.needs_world()) {
+    warn("the world map is an approximation: " + calibration->approximation +
+         " (actions are marked \"eq_approximate\": true)");
   }
   // The records are read when the first action arrives, not before: in a one-frame pipeline
   // (eq-canon -t t.json | policy | eq-uncanon -t t.json) eq-canon commits t.json before the
@@ -49,9 +136,28 @@ void uncanon(const UncanonOptions& options, std::FILE* out) {
       transforms.emplace(TransformList::read(options.transform));
     }
     const TransformRecord& record = transforms->for_action(n, actions.where());
-    const Affine2& map = options.inverse ? record.to_canonical : record.from_canonical;
+    FrameMap map = frame_map_for(record, options.inverse, calibration);
+    map.heightmap = heightmap.empty() ? nullptr : &heightmap;
+    map.map_folder = options.world.map_dir;
     try {
-      write_line(schema.apply(*action, map), out);
+      ApplyReport report;
+      Json mapped = schema.apply(*action, map, report);
+      if (!report.out_of_bounds.empty()) {
+        warn(actions.where() + ": out of bounds after mapping, not clipped: " +
+             out_of_bounds_text(report.out_of_bounds));
+        if (mapped.is_object()) {
+          Json list = Json::array();
+          for (const auto& o : report.out_of_bounds) {
+            list.push_back(Json{{"path", o.path}, {"value", o.value}});
+          }
+          mapped["eq_out_of_bounds"] = list;
+        }
+      }
+      if (calibration && !calibration->approximation.empty() && schema.needs_world() &&
+          mapped.is_object()) {
+        mapped["eq_approximate"] = true;
+      }
+      write_line(mapped, out);
     } catch (const Error& e) {
       throw Error(actions.where() + ": " + e.what());
     }

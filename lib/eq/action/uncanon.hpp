@@ -4,15 +4,35 @@
 // Each action (one JSON document, or JSON Lines; document_reader.hpp) is mapped with the
 // transform record of the same position (transform_list.hpp) through its from_canonical
 // (canonical -> original) or, with `inverse`, its to_canonical (original -> canonical: turning
-// demonstrations into training data), and written as one compact JSON line. The schema and the
-// transform are read and checked before the first action is read, so bad options or a bad
-// transform produce no output; an error at action n leaves the n - 1 whole lines before it.
+// demonstrations into training data), and written as one compact JSON line. The schema is a
+// preset's (presets.hpp), a schema file's and the -f shorthands', in that order. The schema,
+// the bounds, the heightmap and the map folder are read and checked before the first action is
+// read, so bad options produce no output; an error at action n leaves the n - 1 whole lines
+// before it.
+//
+// Added output members (only for actions that are JSON objects):
+//   "eq_out_of_bounds": [{"path": "/actions/3/1", "value": 1.02}, ...]  a re-normalised
+//       component outside [-1, 1], not clipped; also one stderr line per such action;
+//   "eq_approximate": true  the calibration says the world map is an approximation (a
+//       perspective camera); a warning on stderr once per run says why.
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 namespace eq::action {
+
+// The options of the world-frame and preset layer, added to eq-uncanon by add_to().
+struct WorldOptions {
+  std::string preset;      // --preset NAME
+  std::string bounds;      // --bounds FILE: q01/q99 statistics for the normalisation
+  std::string bounds_key;  // --bounds-key KEY: the data set in FILE
+  std::string heightmap;   // --heightmap FILE: of the destination frame, 1 channel
+  std::string map_dir;     // --map-dir DIR: where turned map files are written
+
+  void add_to(CLI::App& app);
+};
 
 struct UncanonOptions {
   std::string transform;            // -t: a record file, or JSON Lines of records
@@ -20,10 +40,12 @@ struct UncanonOptions {
   std::vector<std::string> fields;  // -f: field shorthands, appended to the schema's fields
   bool inverse = false;             // --inverse
   std::string input = "-";          // ACTION: a file, "-" = stdin
+  WorldOptions world;
 };
 
 // Throws eq::UsageError for options that cannot work together (no fields; transform and
-// actions both on stdin) and eq::Error for bad input; lines already written are whole.
+// actions both on stdin; bounds nobody asked for) and eq::Error for bad input; lines already
+// written are whole.
 void uncanon(const UncanonOptions& options, std::FILE* out = stdout);
 
 }  // namespace eq::action

@@ -1,6 +1,7 @@
 #include "eq/check/canon_audit.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 
@@ -27,6 +28,12 @@ void lower_margin(std::optional<double>& lowest, const std::optional<double>& ma
     lowest = margin;
 }
 
+std::string format_margin(double margin) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", margin);
+  return text;
+}
+
 }  // namespace
 
 double mean_absolute_difference(const cv::Mat& a, const cv::Mat& b) {
@@ -46,7 +53,8 @@ long CanonAudit::violations() const {
 }
 
 CanonImageResult audit_canonicalizer(const cv::Mat& image, const std::string& label,
-                                     const CanonAuditOptions& options, Scorer& scorer) {
+                                     const CanonAuditOptions& options, Scorer& scorer,
+                                     ContactSheet* sheet) {
   const Orbit orbit(image, options.spec);
   const Group& group = orbit.group();
   const Canonicalized base = canonicalize_orbit(orbit, scorer, options.tie_tolerance);
@@ -58,12 +66,21 @@ CanonImageResult audit_canonicalizer(const cv::Mat& image, const std::string& la
   result.exact = orbit_exact(options.spec, image.size());
   result.elements = orbit.size();
   result.element = base.record.element;
+  result.margin = base.record.margin;
+  result.input_ambiguous = base.record.ambiguous;
+  result.tied = tied_elements(base.record.scores, options.tie_tolerance);
+  if (base.record.margin)
+    result.margins.push_back(*base.record.margin);
   lower_margin(result.min_margin, base.record.margin);
 
   for (int g = 0; g < orbit.size(); ++g) {
     const Canonicalized other =
         canonicalize_image(orbit.element(g), turned, scorer, options.tie_tolerance);
     lower_margin(result.min_margin, other.record.margin);
+    if (other.record.margin)
+      result.margins.push_back(*other.record.margin);
+    if (other.record.ambiguous)
+      result.ambiguous_elements.push_back(g);
 
     const bool same = identical(base.image, other.image);
     const double difference = same ? 0.0 : mean_absolute_difference(base.image, other.image);
@@ -84,16 +101,45 @@ CanonImageResult audit_canonicalizer(const cv::Mat& image, const std::string& la
       result.failures.push_back({g, "consistency", 0.0, expected, found});
     }
   }
+  if (sheet) {
+    std::vector<SheetTile> tiles;
+    for (int g = 0; g < orbit.size(); ++g) {
+      SheetTile tile{orbit.element(g), describe_element(group, g), g == result.element, false, {}};
+      for (const auto& f : result.failures)
+        tile.failed = tile.failed || f.element == g;
+      tiles.push_back(std::move(tile));
+    }
+    std::string title = label + ": canonical element " + std::to_string(result.element);
+    if (result.margin)
+      title += ", margin " + format_margin(*result.margin);
+    if (result.input_ambiguous || !result.ambiguous_elements.empty())
+      title += ", AMBIGUOUS";
+    if (!result.failures.empty())
+      title += ", " + std::to_string(result.failures.size()) + " failures";
+    sheet->add_row(title, tiles);
+  }
   return result;
 }
 
-CanonAudit run_canon_audit(const std::vector<std::string>& paths, const CanonAuditOptions& options,
-                           Scorer& scorer) {
+std::vector<int> tied_elements(const std::vector<double>& scores, double tie_tolerance) {
+  std::vector<int> tied;
+  if (scores.empty())
+    return tied;
+  const double best = *std::max_element(scores.begin(), scores.end());
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    if (scores[i] >= best - tie_tolerance)
+      tied.push_back(static_cast<int>(i));
+  }
+  return tied;
+}
+
+CanonAudit run_canon_audit(const InputSet& inputs, const CanonAuditOptions& options, Scorer& scorer,
+                           ContactSheet* sheet) {
   CanonAudit audit;
   audit.options = options;
   audit.scorer_name = scorer.name();
-  for_each_frame(paths, options.limits, [&](const InputFrame& frame) {
-    audit.images.push_back(audit_canonicalizer(frame.image, frame.label, options, scorer));
+  for_each_input(inputs, options.limits, [&](const InputFrame& frame) {
+    audit.images.push_back(audit_canonicalizer(frame.image, frame.label, options, scorer, sheet));
   });
   return audit;
 }

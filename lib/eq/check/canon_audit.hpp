@@ -8,13 +8,18 @@
 //                (default 1.0 grey level), and the largest difference is reported;
 //   consistency  g_est(g . I) == g * g_est(I), skipped (and counted as ambiguous) when the record
 //                of I or of g . I is ambiguous.
-// The smallest margin seen over I and its turned copies is reported too.
+// Every record's margin (I's and each g . I's) is kept, for the distribution of margins over
+// the audit (margins.hpp), and the ambiguous cases are listed by image: the elements g whose
+// record of g . I is ambiguous, and the elements tied for the best score of I (a near-symmetric
+// input has several).
 
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "eq/canon.hpp"
+#include "eq/check/contact_sheet.hpp"
+#include "eq/check/inputs.hpp"
 #include "eq/check/verdict.hpp"
 #include "eq/io/frame.hpp"
 #include "eq/orbit.hpp"
@@ -49,6 +54,11 @@ struct CanonImageResult {
   double max_difference = 0.0;
   int element = 0;  // i* of I
   std::vector<CanonFailure> failures;
+  std::optional<double> margin;         // of I's record; none for a one-element group
+  bool input_ambiguous = false;         // I's record is ambiguous
+  std::vector<int> tied;                // elements within the tie tolerance of I's best score
+  std::vector<int> ambiguous_elements;  // the g whose record of g . I is ambiguous
+  std::vector<double> margins;          // every record's margin: I's, then each g . I's
 };
 
 struct CanonAudit {
@@ -59,13 +69,18 @@ struct CanonAudit {
   long violations() const;  // invariance plus consistency failures
 };
 
-// Audits one image.
+// Audits one image. With a `sheet`, adds the image's row to it: every element g . I, the
+// canonical element i* outlined in green, the elements that fail a property in red.
 CanonImageResult audit_canonicalizer(const cv::Mat& image, const std::string& label,
-                                     const CanonAuditOptions& options, Scorer& scorer);
+                                     const CanonAuditOptions& options, Scorer& scorer,
+                                     ContactSheet* sheet = nullptr);
 
-// Audits every frame of every path (inputs.hpp). Throws eq::Error for unreadable input.
-CanonAudit run_canon_audit(const std::vector<std::string>& paths, const CanonAuditOptions& options,
-                           Scorer& scorer);
+// Audits every input image (inputs.hpp). Throws eq::Error for unreadable input.
+CanonAudit run_canon_audit(const InputSet& inputs, const CanonAuditOptions& options, Scorer& scorer,
+                           ContactSheet* sheet = nullptr);
+
+// The elements whose score is within `tie_tolerance` of the best, in index order.
+std::vector<int> tied_elements(const std::vector<double>& scores, double tie_tolerance);
 
 // The mean absolute difference of two images' samples; +inf when their size or type differ.
 double mean_absolute_difference(const cv::Mat& a, const cv::Mat& b);

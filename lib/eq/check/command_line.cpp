@@ -1,23 +1,47 @@
 #include "eq/check/command_line.hpp"
 
 #include <iostream>
+#include <optional>
 
-#include "eq/action/schema.hpp"
 #include "eq/check/canon_audit.hpp"
+#include "eq/check/command_scorer.hpp"
+#include "eq/check/contact_sheet.hpp"
 #include "eq/check/policy_audit.hpp"
 #include "eq/check/report.hpp"
+#include "eq/check/runs_audit.hpp"
+#include "eq/check/scorer_audit.hpp"
 #include "eq/cli.hpp"
 #include "eq/error.hpp"
 #include "eq/jsonl.hpp"
 
 namespace eq::check {
+namespace {
 
-int CommandLine::take_policy_command(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) != "policy")
+const std::vector<std::string> kChecks = {"canon", "policy", "scorer", "runs"};
+
+template <typename Audit>
+void print(const Audit& audit, bool json) {
+  if (json) {
+    write_json_line(to_json(audit));
+  } else {
+    print_report(audit, std::cout);
+  }
+}
+
+void check_sheet_path(const std::string& path) {
+  if (path == "-")
+    throw UsageError("--sheet needs a file name: the report is on standard output");
+}
+
+}  // namespace
+
+int CommandLine::take_command(int argc, char** argv) {
+  if (argc < 2 || (std::string(argv[1]) != "policy" && std::string(argv[1]) != "scorer"))
     return argc;
   for (int i = 2; i < argc; ++i) {
     if (std::string(argv[i]) == "--") {
       m_command.assign(argv + i + 1, argv + argc);
+      m_command_given = true;
       return i;
     }
   }
@@ -32,37 +56,65 @@ void CommandLine::add_to(CLI::App& app) {
       "canon", "check canon(g.I) == canon(I) and g_est(g.I) == g g_est(I) on every element");
   m_policy = app.add_subcommand(
       "policy", "check W(g.I) == rho(g) W(I) for the wrapped policy W (P itself with --raw)");
+  m_scorer = app.add_subcommand(
+      "scorer", "check s_j(g.I) == s_jg(I): the scorer (or -- COMMAND) is equivariant");
+  m_runs = app.add_subcommand(
+      "runs", "check a log of runs: executed == rho(record) canonical, record == canon(obs)");
   m_policy->footer(
       "The policy: -- COMMAND [ARG...] after the images, run without a shell; one image on its "
       "stdin (or in the file an ARG \"{}\" names), one JSON action on its stdout. See "
       "eq-check(1).");
-  for (CLI::App* sub : {m_canon, m_policy}) {
+  m_scorer->footer(
+      "An external scorer: -- COMMAND [ARG...] after the images, run without a shell; the "
+      "orbit's |G| images on its stdin as a PNG stream, |G| numbers (a JSON array) on its "
+      "stdout. See eq-check(1).");
+  m_runs->footer(
+      "The log: JSON Lines of {observation, transform, canonical_action, "
+      "executed_action, instruction}. See eq-check(1).");
+  for (CLI::App* sub : {m_canon, m_policy, m_scorer, m_runs}) {
     m_orbit.add_to(*sub);
     m_scoring.add_to(*sub);
     sub->add_option("--max-pixels", m_max_pixels, "refuse frames of more pixels")
         ->capture_default_str();
     sub->add_flag("--json", m_json, "print one JSON document instead of the table");
+    sub->add_option("--root", m_root, "folder for relative paths in records (default: theirs)")
+        ->type_name("DIR");
+  }
+  for (CLI::App* sub : {m_canon, m_policy, m_scorer}) {
+    sub->add_option("--records", m_records, "a record stream (JSON Lines) naming images")
+        ->type_name("FILE");
+    sub->add_option("--image-field", m_image_field, "where a record names its image")
+        ->type_name("POINTER")
+        ->capture_default_str();
     sub->add_option("IMAGE", m_images, "input images or frame streams (- for stdin)");
+  }
+  for (CLI::App* sub : {m_canon, m_policy}) {
+    sub->add_option("--sheet", m_sheet, "also draw a contact sheet into FILE.png")
+        ->type_name("FILE");
   }
   m_canon
       ->add_option("--tolerance", m_image_tolerance,
                    "mean absolute difference allowed between canonical images of an "
                    "interpolated orbit")
       ->capture_default_str();
-  m_policy->add_option("-s,--schema", m_schema, "action schema: a file or inline JSON")
-      ->type_name("SCHEMA");
-  // One value per -f, so that the images after it are not taken for fields.
-  m_policy->add_option("-f,--field", m_fields, "a schema field POINTER=TYPE[,key=value...]")
-      ->type_name("SPEC")
-      ->allow_extra_args(false);
+  for (CLI::App* sub : {m_policy, m_runs}) {
+    sub->add_option("-s,--schema", m_schema, "action schema: a file or inline JSON")
+        ->type_name("SCHEMA");
+    // One value per -f, so that the images after it are not taken for fields.
+    sub->add_option("-f,--field", m_fields, "a schema field POINTER=TYPE[,key=value...]")
+        ->type_name("SPEC")
+        ->allow_extra_args(false);
+    m_pixel_options.push_back(sub->add_option(
+        "--tolerance", m_pixel_tolerance,
+        "pixel tolerance (default 1e-6 for exact orbits, 1.0 for interpolated ones)"));
+    sub->add_option("--angle-tolerance", m_angle_tolerance, "angle tolerance in radians")
+        ->capture_default_str();
+  }
   m_policy->add_flag("--raw", m_raw, "check the policy itself, without canonicalization");
-  m_pixel_option = m_policy->add_option(
-      "--tolerance", m_pixel_tolerance,
-      "pixel tolerance (default 1e-6 for exact orbits, 1.0 for interpolated ones)");
-  m_policy->add_option("--angle-tolerance", m_angle_tolerance, "angle tolerance in radians")
-      ->capture_default_str();
-  m_policy->add_option("--timeout", m_timeout, "seconds one policy run may take")
-      ->capture_default_str();
+  for (CLI::App* sub : {m_policy, m_scorer}) {
+    sub->add_option("--timeout", m_timeout, "seconds one run of the command may take")
+        ->capture_default_str();
+  }
   m_policy
       ->add_option("--policy-format", m_policy_format,
                    "image format the policy reads: png, pnm or pam")
@@ -71,39 +123,88 @@ void CommandLine::add_to(CLI::App& app) {
       m_policy->add_option("--instruction", m_instruction, "given to the policy as EQ_INSTRUCTION");
   m_policy->add_flag("--no-cache", m_no_cache,
                      "run the policy again on an image it has already answered");
+  m_score_tolerance_option = m_scorer->add_option(
+      "--tolerance", m_score_tolerance,
+      "score deviation allowed (default 1e-9 for exact orbits, 1e-3 for interpolated ones)");
+  m_scorer
+      ->add_option("--scorer-format", m_scorer_format,
+                   "image format the scorer command reads: png, pnm or pam")
+      ->capture_default_str();
+  m_scorer->add_flag("--activations", m_activations,
+                     "the command prints activations a_j; scores are s_i = a_{i^-1}");
+  m_runs->add_option("LOG", m_log, "the run log, JSON Lines (- for stdin)")->capture_default_str();
+}
+
+InputSet CommandLine::inputs() const {
+  InputSet inputs{m_images, m_records, m_root, m_image_field};
+  if (inputs.paths.empty() && inputs.records.empty())
+    inputs.paths.push_back("-");
+  check_image_field(inputs.image_field);
+  return inputs;
+}
+
+action::Schema CommandLine::schema(const std::string& check) const {
+  action::Schema schema;
+  if (!m_schema.empty())
+    schema = action::Schema::from_argument(m_schema);
+  if (!m_fields.empty())
+    schema.append(action::Schema::from_shorthands(m_fields));
+  if (schema.empty())
+    throw UsageError("the " + check +
+                     " check needs an action schema: -s SCHEMA or -f POINTER=TYPE");
+  return schema;
+}
+
+Tolerances CommandLine::action_tolerances() const {
+  Tolerances tolerances;
+  for (const CLI::Option* option : m_pixel_options) {
+    if (option->count() > 0) {
+      check_tolerance(m_pixel_tolerance, "--tolerance");
+      tolerances.pixels = m_pixel_tolerance;
+    }
+  }
+  check_tolerance(m_angle_tolerance, "--angle-tolerance");
+  tolerances.angle_radians = m_angle_tolerance;
+  return tolerances;
 }
 
 int CommandLine::run() {
-  if (!m_canon->parsed() && !m_policy->parsed()) {
+  if (!m_canon->parsed() && !m_policy->parsed() && !m_scorer->parsed() && !m_runs->parsed()) {
     if (m_not_a_check.empty())
-      throw UsageError("name a check: canon or policy");
+      throw UsageError("name a check: canon, policy, scorer or runs");
     throw UsageError("unknown check " + quote(m_not_a_check[0]) +
-                     did_you_mean(m_not_a_check[0], {"canon", "policy"}) +
-                     "; known: canon, policy");
+                     did_you_mean(m_not_a_check[0], kChecks) +
+                     "; known: canon, policy, scorer, runs");
   }
   if (m_scoring.list) {
     ScorerOptions::print_list();
     return kExitSuccess;
   }
-  if (m_images.empty())
-    m_images.push_back("-");
   const OrbitSpec spec = m_orbit.spec();
-  const auto scorer = m_scoring.make();
   if (m_max_pixels < 1)
     throw UsageError("--max-pixels must be at least 1");
   const io::Limits limits{static_cast<std::uint64_t>(m_max_pixels)};
-  return m_canon->parsed() ? run_canon(spec, *scorer, limits) : run_policy(spec, *scorer, limits);
+  if (m_scorer->parsed())
+    return run_scorer(spec, limits);
+  const auto scorer = m_scoring.make();
+  if (m_canon->parsed())
+    return run_canon(spec, *scorer, limits);
+  if (m_policy->parsed())
+    return run_policy(spec, *scorer, limits);
+  return run_runs(spec, *scorer, limits);
 }
 
 int CommandLine::run_canon(const OrbitSpec& spec, Scorer& scorer, const io::Limits& limits) {
   check_tolerance(m_image_tolerance, "--tolerance");
+  check_sheet_path(m_sheet);
   const CanonAuditOptions options{spec, m_scoring.tie_tolerance, m_image_tolerance, limits};
-  const CanonAudit audit = run_canon_audit(m_images, options, scorer);
-  if (m_json) {
-    write_json_line(to_json(audit));
-  } else {
-    print_report(audit, std::cout);
-  }
+  ContactSheet sheet("eq-check canon, " + spec.group.name() +
+                     ": green = the canonical element i*, red = invariance or consistency fails");
+  const CanonAudit audit =
+      run_canon_audit(inputs(), options, scorer, m_sheet.empty() ? nullptr : &sheet);
+  if (!m_sheet.empty())
+    sheet.write(m_sheet);
+  print(audit, m_json);
   return verdict_status(audit.violations());
 }
 
@@ -112,20 +213,10 @@ int CommandLine::run_policy(const OrbitSpec& spec, Scorer& scorer, const io::Lim
     throw UsageError(
         "the policy check needs a policy command after the images: -- COMMAND [ARG...]");
   }
-  action::Schema schema;
-  if (!m_schema.empty())
-    schema = action::Schema::from_argument(m_schema);
-  if (!m_fields.empty())
-    schema.append(action::Schema::from_shorthands(m_fields));
-  if (schema.empty())
-    throw UsageError("the policy check needs an action schema: -s SCHEMA or -f POINTER=TYPE");
-  Tolerances tolerances;
-  if (m_pixel_option->count() > 0) {
-    check_tolerance(m_pixel_tolerance, "--tolerance");
-    tolerances.pixels = m_pixel_tolerance;
-  }
-  check_tolerance(m_angle_tolerance, "--angle-tolerance");
-  tolerances.angle_radians = m_angle_tolerance;
+  const action::Schema action_schema = schema("policy");
+  const Tolerances tolerances = action_tolerances();
+  check_sheet_path(m_sheet);
+  const InputSet input_set = inputs();
 
   PolicyCommand command;
   command.argv = m_command;
@@ -137,13 +228,52 @@ int CommandLine::run_policy(const OrbitSpec& spec, Scorer& scorer, const io::Lim
   CommandPolicy policy(command);
 
   const PolicyAuditOptions options{spec, m_scoring.tie_tolerance, m_raw, tolerances, limits};
-  const PolicyAudit audit = run_policy_audit(m_images, options, schema, policy, scorer);
-  if (m_json) {
-    write_json_line(to_json(audit));
-  } else {
-    print_report(audit, std::cout);
-  }
+  ContactSheet sheet("eq-check policy, " + spec.group.name() +
+                     ": red dots/arrows = action found on g.I, white rings = rho(g) A(I) "
+                     "expected; green = canonical element, red box = violation");
+  const PolicyAudit audit = run_policy_audit(input_set, options, action_schema, policy, scorer,
+                                             m_sheet.empty() ? nullptr : &sheet);
+  if (!m_sheet.empty())
+    sheet.write(m_sheet);
+  print(audit, m_json);
   return verdict_status(audit.violations());
+}
+
+int CommandLine::run_scorer(const OrbitSpec& spec, const io::Limits& limits) {
+  ScorerAuditOptions options{spec, std::nullopt, limits};
+  if (m_score_tolerance_option->count() > 0) {
+    check_tolerance(m_score_tolerance, "--tolerance");
+    options.tolerance = m_score_tolerance;
+  }
+  std::unique_ptr<Scorer> scorer;
+  if (m_command_given) {
+    if (m_scorer->get_option("--scorer")->count() > 0)
+      throw UsageError("give either -m SCORER or -- COMMAND, not both");
+    scorer = std::make_unique<CommandScorer>(
+        ScorerCommand{m_command, m_timeout, m_activations, io::parse_format(m_scorer_format)});
+  } else {
+    if (m_activations || m_scorer->get_option("--scorer-format")->count() > 0)
+      throw UsageError("--activations and --scorer-format are for a scorer command: -- COMMAND");
+    scorer = m_scoring.make();
+  }
+  const ScorerAudit audit = run_scorer_audit(inputs(), options, *scorer);
+  print(audit, m_json);
+  return verdict_status(audit.violations());
+}
+
+int CommandLine::run_runs(const OrbitSpec& spec, Scorer& scorer, const io::Limits& limits) {
+  const action::Schema action_schema = schema("runs");
+  const RunsAuditOptions options{spec, m_scoring.tie_tolerance, action_tolerances(), limits,
+                                 m_root};
+  const RunsAudit audit = run_runs_audit(m_log, options, action_schema, scorer);
+  for (const RunRecord& record : audit.flagged) {
+    for (const RunProblem& problem : record.problems) {
+      if (problem.check == "unreadable")
+        warn(audit.log + " line " + std::to_string(record.line) + ": " + problem.message);
+    }
+  }
+  print(audit, m_json);
+  return audit.status();
 }
 
 }  // namespace eq::check

@@ -12,6 +12,7 @@
 
 #include "eq/error.hpp"
 #include "eq/io/frame_writer.hpp"
+#include "eq/json_limits.hpp"
 
 namespace eq::check {
 namespace {
@@ -148,6 +149,7 @@ nlohmann::ordered_json CommandPolicy::run(const cv::Mat& image, const std::strin
   if (begin == std::string::npos) {
     throw Error(who + " printed no action on " + context + with_stderr(result));
   }
+  check_json_limits(result.output, who + " printed an action on " + context + " that");
   nlohmann::ordered_json action = nlohmann::ordered_json::parse(result.output, nullptr, false);
   if (action.is_discarded()) {
     throw Error(who + " printed " + excerpt(result.output.substr(begin)) + " on " + context +

@@ -1,5 +1,7 @@
 #include "eq/check/policy_audit.hpp"
 
+#include "eq/action/calibration.hpp"
+#include "eq/check/action_marks.hpp"
 #include "eq/check/inputs.hpp"
 #include "eq/check/pipeline.hpp"
 #include "eq/error.hpp"
@@ -21,15 +23,16 @@ PolicyAuditor::PolicyAuditor(PolicyAuditOptions options, const action::Schema& s
 }
 
 nlohmann::ordered_json PolicyAuditor::action_for(const cv::Mat& image, const OrbitSpec& spec,
-                                                 const std::string& context) {
-  if (m_audit.options.raw)
+                                                 const std::string& context, bool raw) {
+  if (raw)
     return m_policy.act(image, context);
   const Canonicalized canonical =
       canonicalize_image(image, spec, m_scorer, m_audit.options.tie_tolerance);
   const nlohmann::ordered_json action =
       m_policy.act(canonical.image, "the canonical image of " + context);
   try {
-    return m_schema.apply(action, canonical.record.from_canonical);
+    return m_schema.apply(action,
+                          action::frame_map_for(canonical.record, false, m_schema.calibration()));
   } catch (const Error& e) {
     throw Error("the policy's action for the canonical image of " + context + ": " + e.what());
   }
@@ -42,19 +45,19 @@ FieldStatistics& PolicyAuditor::field(const action::FieldDistance& distance) {
   return m_audit.fields[it->second];
 }
 
-void PolicyAuditor::add_image(const cv::Mat& image, const std::string& label) {
+std::vector<SheetTile> PolicyAuditor::check_orbit(const cv::Mat& image, const Orbit& orbit,
+                                                  const std::string& label, bool raw,
+                                                  bool counted) {
   const PolicyAuditOptions& options = m_audit.options;
-  const Orbit orbit(image, options.spec);
   const bool exact = orbit_exact(options.spec, image.size());
   const Group& group = orbit.group();
-  m_policy.forget();
-
   const std::string name = quote(label);
-  const nlohmann::ordered_json base = action_for(image, options.spec, name + " as given");
+  const nlohmann::ordered_json base = action_for(image, options.spec, name + " as given", raw);
   const OrbitSpec turned = turned_spec(options.spec);
+  std::vector<SheetTile> tiles;
   for (int g = 0; g < orbit.size(); ++g) {
     const std::string context = name + " turned by element " + describe_element(group, g);
-    const nlohmann::ordered_json found = action_for(orbit.element(g), turned, context);
+    const nlohmann::ordered_json found = action_for(orbit.element(g), turned, context, raw);
     nlohmann::ordered_json expected;
     std::vector<action::FieldDistance> distances;
     try {
@@ -63,13 +66,48 @@ void PolicyAuditor::add_image(const cv::Mat& image, const std::string& label) {
     } catch (const Error& e) {
       throw Error("comparing the actions for " + context + ": " + e.what());
     }
+    bool failed = false;
     for (const auto& d : distances) {
+      const double tolerance = tolerance_for(d.unit, options.tolerances, exact);
+      failed = failed || !within(d.distance, tolerance);
+      if (!counted)
+        continue;
       FieldStatistics& stats = field(d);
-      if (stats.add(d.distance, tolerance_for(d.unit, options.tolerances, exact), {label, g})) {
+      if (stats.add(d.distance, tolerance, {label, g})) {
         stats.set_worst_detail({{"expected", expected}, {"found", found}});
       }
     }
-    ++m_audit.cases;
+    if (counted)
+      ++m_audit.cases;
+    if (m_sheet) {
+      const cv::Mat& element = orbit.element(g);
+      const cv::Point2d centre((element.cols - 1) / 2.0, (element.rows - 1) / 2.0);
+      SheetTile tile{element, describe_element(group, g), false, failed, {}};
+      tile.marks = action_marks(m_schema, expected, kExpectedColour, true, centre);
+      const auto found_marks = action_marks(m_schema, found, kFoundColour, false, centre);
+      tile.marks.insert(tile.marks.end(), found_marks.begin(), found_marks.end());
+      tiles.push_back(std::move(tile));
+    }
+  }
+  return tiles;
+}
+
+void PolicyAuditor::add_image(const cv::Mat& image, const std::string& label) {
+  const PolicyAuditOptions& options = m_audit.options;
+  const Orbit orbit(image, options.spec);
+  const bool exact = orbit_exact(options.spec, image.size());
+  m_policy.forget();
+  if (!m_sheet) {
+    check_orbit(image, orbit, label, options.raw, true);
+  } else {
+    const int selected = canonicalize_orbit(orbit, m_scorer, options.tie_tolerance).record.element;
+    for (const bool raw : {true, false}) {
+      std::vector<SheetTile> tiles = check_orbit(image, orbit, label, raw, raw == options.raw);
+      tiles.at(static_cast<std::size_t>(selected)).selected = true;
+      m_sheet->add_row(label + (raw ? ": raw policy P(g.I)" : ": wrapped policy W(g.I)") +
+                           (raw == options.raw ? "" : " (not under test)"),
+                       tiles);
+    }
   }
   ++m_audit.images;
   if (!exact)
@@ -83,11 +121,12 @@ PolicyAudit PolicyAuditor::result() const {
   return audit;
 }
 
-PolicyAudit run_policy_audit(const std::vector<std::string>& paths,
-                             const PolicyAuditOptions& options, const action::Schema& schema,
-                             Policy& policy, Scorer& scorer) {
+PolicyAudit run_policy_audit(const InputSet& inputs, const PolicyAuditOptions& options,
+                             const action::Schema& schema, Policy& policy, Scorer& scorer,
+                             ContactSheet* sheet) {
   PolicyAuditor auditor(options, schema, policy, scorer);
-  for_each_frame(paths, options.limits,
+  auditor.set_sheet(sheet);
+  for_each_input(inputs, options.limits,
                  [&](const InputFrame& frame) { auditor.add_image(frame.image, frame.label); });
   return auditor.result();
 }

@@ -11,6 +11,12 @@
 //   raw                P(g . I) == rho(g) P(I): the policy itself, without canonicalization.
 // P(I) is run on I as given; P(g . I) on the canvas-sized turned copy. Distances per field come
 // from schema.compare(found, expected) and are judged as verdict.hpp says.
+//
+// With a contact sheet (set_sheet), every image adds two rows to it, the raw policy's and the
+// wrapped policy's (so the mode not under test is run too, for the picture only: its distances
+// are not counted): each element g . I with the action found on it (dots and arrows, red) and
+// the action expected there (rings and thin arrows, white), outlined in red when a field is
+// beyond tolerance, and the canonical element of I outlined in green.
 
 #include <map>
 #include <string>
@@ -18,6 +24,8 @@
 
 #include "eq/action/schema.hpp"
 #include "eq/canon.hpp"
+#include "eq/check/contact_sheet.hpp"
+#include "eq/check/inputs.hpp"
 #include "eq/check/policy.hpp"
 #include "eq/check/statistics.hpp"
 #include "eq/check/verdict.hpp"
@@ -58,10 +66,16 @@ class PolicyAuditor {
   void add_image(const cv::Mat& image, const std::string& label);
   // The audit so far.
   PolicyAudit result() const;
+  // Draws every image added from now on into `sheet` (see above); it must outlive the auditor.
+  void set_sheet(ContactSheet* sheet) { m_sheet = sheet; }
 
  private:
   nlohmann::ordered_json action_for(const cv::Mat& image, const OrbitSpec& spec,
-                                    const std::string& context);
+                                    const std::string& context, bool raw);
+  // Checks (and with `counted`, records) every element of the orbit in one mode; returns the
+  // row of the contact sheet.
+  std::vector<SheetTile> check_orbit(const cv::Mat& image, const Orbit& orbit,
+                                     const std::string& label, bool raw, bool counted);
   FieldStatistics& field(const action::FieldDistance& distance);
 
   PolicyAudit m_audit;
@@ -69,11 +83,12 @@ class PolicyAuditor {
   Policy& m_policy;
   Scorer& m_scorer;
   std::map<std::string, std::size_t> m_field_index;
+  ContactSheet* m_sheet = nullptr;
 };
 
-// Audits every frame of every path (inputs.hpp).
-PolicyAudit run_policy_audit(const std::vector<std::string>& paths,
-                             const PolicyAuditOptions& options, const action::Schema& schema,
-                             Policy& policy, Scorer& scorer);
+// Audits every input image (inputs.hpp), drawing them into `sheet` when it is given.
+PolicyAudit run_policy_audit(const InputSet& inputs, const PolicyAuditOptions& options,
+                             const action::Schema& schema, Policy& policy, Scorer& scorer,
+                             ContactSheet* sheet = nullptr);
 
 }  // namespace eq::check

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 
@@ -74,6 +75,33 @@ double FieldStatistics::fraction_within() const {
   if (m_distances.empty())
     return 1.0;
   return 1.0 - static_cast<double>(m_beyond) / static_cast<double>(m_distances.size());
+}
+
+nlohmann::json field_value(const nlohmann::ordered_json& action, const std::string& path) {
+  std::string pointer_text = path;
+  std::size_t begin = 0, end = 0;
+  bool sliced = false;
+  if (const auto open = path.rfind('['); open != std::string::npos && path.back() == ']') {
+    sliced = std::sscanf(path.c_str() + open, "[%zu:%zu]", &begin, &end) == 2;
+    if (sliced)
+      pointer_text = path.substr(0, open);
+  }
+  try {
+    const nlohmann::ordered_json::json_pointer pointer(pointer_text);
+    if (!action.contains(pointer))
+      return nullptr;
+    const nlohmann::ordered_json& value = action.at(pointer);
+    if (!sliced || !value.is_array() || end > value.size() || begin >= end)
+      return nlohmann::json(value);
+    if (end - begin == 1)
+      return nlohmann::json(value[begin]);
+    nlohmann::json part = nlohmann::json::array();
+    for (std::size_t i = begin; i < end; ++i)
+      part.push_back(nlohmann::json(value[i]));
+    return part;
+  } catch (const nlohmann::json::exception&) {
+    return nullptr;
+  }
 }
 
 }  // namespace eq::check

@@ -22,6 +22,11 @@ double percentile(std::vector<double> values, double q);
 // Whether `distance` passes `tolerance`.
 bool within(double distance, double tolerance);
 
+// The value a distance's path (action::FieldDistance::path) names in `action`: a concrete
+// pointer, possibly followed by a slice "[begin:end]" of an array's components. Null when the
+// action has no such value.
+nlohmann::json field_value(const nlohmann::ordered_json& action, const std::string& path);
+
 struct CaseRef {
   std::string image;  // the input's label ("scene.png", "stream.pnm#2")
   int element = 0;    // the group element g

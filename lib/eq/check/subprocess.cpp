@@ -157,7 +157,15 @@ std::string ProcessResult::first_error_line() const {
     if (begin == std::string::npos)
       continue;
     const auto last = line.find_last_not_of(" \t\r");
-    return line.substr(begin, last - begin + 1);
+    line = line.substr(begin, last - begin + 1);
+    // A policy's stderr reaches our one-line message: control bytes (NUL, escape sequences)
+    // must not reach the terminal or split the line.
+    for (char& c : line) {
+      const auto byte = static_cast<unsigned char>(c);
+      if ((byte < 0x20 && byte != '\t') || byte == 0x7f)
+        c = '?';
+    }
+    return line;
   }
   return "";
 }

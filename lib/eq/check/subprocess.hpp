@@ -42,7 +42,8 @@ struct ProcessResult {
   double seconds = 0.0;
 
   bool succeeded() const { return end == End::exited && code == 0; }
-  // The first non-empty line of `error`, trimmed; empty when there is none.
+  // The first non-empty line of `error`, trimmed, control bytes shown as '?'; empty when there
+  // is none.
   std::string first_error_line() const;
   // "exited with status 3", "was killed by signal 11 (Segmentation fault)", "timed out after
   // 10 s", "printed more than 1048576 bytes": the way it ended, for messages.

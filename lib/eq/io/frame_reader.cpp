@@ -1,5 +1,6 @@
 #include "eq/io/frame_reader.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 #include "eq/error.hpp"
@@ -13,6 +14,8 @@ namespace eq::io {
 namespace {
 
 constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+// The most a PNG chunk's buffer grows before its bytes have arrived.
+constexpr std::size_t kPngReadPiece = std::size_t(1) << 20;
 
 bool is_space(unsigned char c) {
   return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
@@ -105,7 +108,18 @@ void FrameReader::read_png_frame(const std::string& what) {
     }
     std::memcpy(m_bytes.grow(8), head, 8);
     const std::size_t offset = m_bytes.size();
-    const std::size_t got = m_input->read(m_bytes.grow(body), body);
+    // The buffer grows as the bytes arrive, so a chunk that lies about its length (a cut or
+    // hostile stream) costs no more memory than the bytes that are really there.
+    std::size_t got = 0;
+    while (got < body) {
+      const std::size_t piece = std::min(body - got, kPngReadPiece);
+      const std::size_t n = m_input->read(m_bytes.grow(piece), piece);
+      got += n;
+      if (n < piece) {
+        m_bytes.truncate(offset + got);
+        break;
+      }
+    }
     if (got < body) {
       throw Error(what + " is truncated: expected " + std::to_string(body) +
                   " bytes of PNG chunk " + quote(type) + ", got " + std::to_string(got));

@@ -49,11 +49,18 @@ std::vector<std::string> plugin_search_path() {
   return folders;
 }
 
-ImgcodecsPlugin load_imgcodecs_plugin(const std::vector<std::string>& folders) {
-  ImgcodecsPlugin plugin;
+void* PluginLibrary::symbol(const char* name) const {
+  return handle != nullptr ? dlsym(handle, name) : nullptr;
+}
+
+PluginLibrary open_plugin(const std::string& file_name, const std::string& what,
+                          const char* version_symbol, int version,
+                          const std::vector<const char*>& symbols,
+                          const std::vector<std::string>& folders) {
+  PluginLibrary library;
   std::vector<std::string> failures;
   for (const auto& folder : folders) {
-    const std::string path = (std::filesystem::path(folder) / kImgcodecsPluginName).string();
+    const std::string path = (std::filesystem::path(folder) / file_name).string();
     std::error_code error;
     if (!std::filesystem::is_regular_file(path, error)) {
       continue;
@@ -63,24 +70,36 @@ ImgcodecsPlugin load_imgcodecs_plugin(const std::vector<std::string>& folders) {
       failures.push_back(dlerror());
       continue;
     }
-    auto version =
-        reinterpret_cast<plugin::ImgcodecsAbiVersionFn>(dlsym(handle, "eq_imgcodecs_abi_version"));
-    auto decode = reinterpret_cast<plugin::ImgcodecsDecodeFn>(dlsym(handle, "eq_imgcodecs_decode"));
-    if (version == nullptr || decode == nullptr || version() != plugin::kImgcodecsAbiVersion) {
+    auto version_fn = reinterpret_cast<int (*)()>(dlsym(handle, version_symbol));
+    const bool complete = std::all_of(symbols.begin(), symbols.end(),
+                                      [&](const char* name) { return dlsym(handle, name); });
+    if (version_fn == nullptr || !complete || version_fn() != version) {
       failures.push_back(path + " is of another version of eq-tools");
       dlclose(handle);
       continue;
     }
-    plugin.path = path;
-    plugin.decode = decode;
-    return plugin;
+    library.path = path;
+    library.handle = handle;
+    return library;
   }
-  plugin.problem = std::string("the imgcodecs plug-in ") + kImgcodecsPluginName;
+  library.problem = "the " + what + " plug-in " + file_name;
   if (failures.empty()) {
-    plugin.problem += " was not found (searched: " + join(folders, ", ") + ")";
+    library.problem += " was not found (searched: " + join(folders, ", ") + ")";
   } else {
-    plugin.problem += " could not be loaded (" + join(failures, "; ") + ")";
+    library.problem += " could not be loaded (" + join(failures, "; ") + ")";
   }
+  return library;
+}
+
+ImgcodecsPlugin load_imgcodecs_plugin(const std::vector<std::string>& folders) {
+  const PluginLibrary library =
+      open_plugin(kImgcodecsPluginName, "imgcodecs", "eq_imgcodecs_abi_version",
+                  plugin::kImgcodecsAbiVersion, {"eq_imgcodecs_decode"}, folders);
+  ImgcodecsPlugin plugin;
+  plugin.path = library.path;
+  plugin.problem = library.problem;
+  plugin.decode =
+      reinterpret_cast<plugin::ImgcodecsDecodeFn>(library.symbol("eq_imgcodecs_decode"));
   return plugin;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// The imgcodecs plug-in (eq/plugin/imgcodecs_abi.hpp), found and loaded on first use.
+// The plug-ins (eq/plugin/*_abi.hpp), found and loaded on first use: the imgcodecs plug-in here,
+// the dnn plug-in by eq/score/dnn_plugin.hpp through open_plugin().
 //
 // Folders searched, in order: each folder of $EQ_PLUGIN_DIR (':'-separated); <folder of the
 // running program>/plugins (the build tree: tools in <build>/, plug-ins in <build>/plugins);
@@ -32,6 +33,25 @@ struct ImgcodecsPlugin {
 
 // The folders searched, in order, without duplicates.
 std::vector<std::string> plugin_search_path();
+
+// A plug-in's shared object, opened with dlopen(RTLD_NOW | RTLD_LOCAL) and never closed.
+struct PluginLibrary {
+  std::string path;     // the file loaded; empty when none was
+  std::string problem;  // when none was: "the <what> plug-in <file> was not found (searched:
+                        // ...)" or "... could not be loaded (<why, for each file found>)"
+  void* handle = nullptr;
+
+  bool loaded() const { return handle != nullptr; }
+  // The address of `name` in the loaded library (which must have it: see open_plugin).
+  void* symbol(const char* name) const;
+};
+
+// Opens the first `file_name` in `folders` that loads, has every one of `symbols`, and whose
+// `int version_symbol()` returns `version`; `what` names the plug-in in `problem` ("imgcodecs").
+PluginLibrary open_plugin(const std::string& file_name, const std::string& what,
+                          const char* version_symbol, int version,
+                          const std::vector<const char*>& symbols,
+                          const std::vector<std::string>& folders);
 
 // Looks for the plug-in in `folders` and loads the first that works.
 ImgcodecsPlugin load_imgcodecs_plugin(const std::vector<std::string>& folders);

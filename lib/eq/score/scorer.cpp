@@ -4,19 +4,28 @@
 
 #include "eq/cli.hpp"
 #include "eq/error.hpp"
+#include "eq/score/fitted.hpp"
 #include "eq/score/moments.hpp"
+#include "eq/score/onnx.hpp"
 
 namespace eq {
 
 std::vector<std::pair<std::string, std::string>> scorer_catalogue() {
   return {
       {"moments", "direction of the first intensity moment (built in, exact, the default)"},
+      {"fitted:MODEL", "linear model over image features, fitted by eq-fit (see eq-fit(1))"},
+      {"onnx:MODEL.onnx[:PRE.json]",
+       "an ONNX network run by OpenCV's dnn module, pre-processing in PRE.json (see eq(7))"},
   };
 }
 
 std::unique_ptr<Scorer> make_scorer(const std::string& spec) {
   if (spec == "moments")
     return std::make_unique<MomentsScorer>();
+  if (spec.rfind("fitted:", 0) == 0)
+    return std::make_unique<FittedScorer>(read_fitted_model(spec.substr(7)), spec);
+  if (spec.rfind("onnx:", 0) == 0)
+    return make_onnx_scorer(spec.substr(5));
   std::vector<std::string> names;
   std::string list;
   for (const auto& [name, description] : scorer_catalogue()) {

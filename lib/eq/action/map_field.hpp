@@ -1,0 +1,31 @@
+#pragma once
+// The map field type: a heatmap or affordance map turned exactly like the observation
+// (conventions section 5).
+//
+// A map is in the pixel grid of the frame the action is in (the canonical canvas for
+// eq-uncanon, the observation for --inverse) and is resampled onto the destination frame's
+// grid through the same pixel map as points, with orbit.hpp's warp_image: an exact grid
+// permutation for quarter turns and mirrors, otherwise "interpolation" "bilinear" (default) or
+// "nearest", with "fill" (default 0) where the map does not reach. Its size must be the source
+// frame's. A value is either
+//   a path (a JSON string) to an image file of any format eq-tools reads: the turned map is
+//   written atomically, in the same format, to the map folder (eq-uncanon --map-dir) under
+//   the same file name, or without a map folder beside the input as NAME.mapped.EXT; the
+//   value becomes the new path; or
+//   nested arrays of numbers: rows of columns ("layout" "hw"), rows of columns of channels
+//   ("hwc", CLIPort's (320, 160, 36) place maps) or channels of rows ("chw"); by default hw
+//   for depth 2 and hwc for depth 3. Grid permutations copy the numbers exactly; other
+//   elements resample each channel in 32-bit float.
+// Channels are never reordered: the 36 rotation channels of a CLIPort place map hold yaws
+// relative to the pick, which a global turn does not change, so they are not rolled. (A map
+// whose channels are absolute orientations would need a roll; that is not offered.)
+// distance(): the largest absolute difference of two nested maps of one shape; for paths,
+// 0 when equal, else 1 (the files are not read).
+
+#include "eq/action/field_type.hpp"
+
+namespace eq::action {
+
+FieldTypeInfo map_type();
+
+}  // namespace eq::action

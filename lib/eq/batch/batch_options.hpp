@@ -1,0 +1,48 @@
+#pragma once
+// The batch options of eq-canon and eq-score (man eq(7), RECORD STREAMS; eq-canon(1)):
+//
+//   -j, --jobs N             worker threads (default 1; 0 = one per core)
+//       --records            the input is a record stream (JSON Lines), not a frame stream
+//       --image-field F      a record field holding an image path (repeatable; default /image)
+//       --root DIR           relative image paths are taken against DIR (default: the record
+//                            file's folder, or the current folder for standard input)
+//       --keep-going         report a bad record and carry on; exit 2 at the end
+//       --total N            the number of frames to expect, for the progress line's ETA
+// eq-canon only (its record mode writes images):
+//   -O, --out-dir DIR        write the canonical images under DIR, same relative names
+//       --overwrite          replace existing output files
+//       --resume             skip records whose outputs a previous run finished
+//   -s, --schema SCHEMA      bring the record's action into the canonical frame
+//   -f, --field SPEC         the same as a field shorthand (repeatable)
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+namespace eq::batch {
+
+struct BatchOptions {
+  int jobs = 1;
+  bool records = false;
+  std::vector<std::string> image_fields;
+  std::string root;
+  bool keep_going = false;
+  long total = 0;
+  // eq-canon's record mode
+  std::string out_dir;
+  bool overwrite = false;
+  bool resume = false;
+  std::string schema;
+  std::vector<std::string> fields;
+
+  // Adds -j, --records, --image-field, --root, --keep-going and --total.
+  void add_to(CLI::App& app);
+  // Adds -O, --overwrite, --resume, -s and -f.
+  void add_output_to(CLI::App& app);
+  // Throws eq::UsageError for record options given without --records, and for a bad -j or
+  // --total. `tool_options` lists options of the tool itself that make no sense with records
+  // (given as their names, e.g. "--apply"), checked against `app`.
+  void validate(const CLI::App& app, const std::vector<std::string>& not_with_records) const;
+};
+
+}  // namespace eq::batch

@@ -1,0 +1,51 @@
+#pragma once
+// eq-canon's work (eq-canon(1)): canonicalize a frame stream, or a record stream whose records
+// name images, on one or more threads, output in input order.
+//
+// Frame streams: the canonical image of each frame on `out`, the transform records to -t
+// FILE (committed before the last frame is written, so that in a one-frame pipeline
+// eq-canon -t t.json | policy | eq-uncanon -t t.json the record exists before the policy has
+// seen its image). Scores come from the scorer (one per worker), --scores or --apply.
+//
+// Record streams (--records): for each record, the image of the first --image-field is
+// canonicalized, every image field is turned by that one transform and written under -O DIR
+// (same relative names; io/output_path.hpp refuses names that would leave DIR), the record's
+// action fields (-s/-f, pointers into the record) are brought into the canonical frame with
+// to_canonical (the paper's training set-up), the image fields are set to the output names,
+// the transform record is added as "eq", and the record is written on `out`; unknown fields
+// pass through in their place. With --resume a sidecar DIR/NAME.eq.json (NAME the first
+// image's input name) holding the output record is committed after the images; a later run
+// with --resume reuses it instead of recomputing, when it and every image it names exist.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+
+#include "eq/batch/batch_options.hpp"
+#include "eq/tool_options.hpp"
+
+namespace eq::batch {
+
+struct CanonOptions {
+  OrbitOptions orbit;
+  ScorerOptions scoring;
+  OutputOptions output;
+  BatchOptions batch;
+  std::string transform_out;  // -t
+  std::string scores_path;    // --scores
+  bool activations = false;   // --activations
+  std::string apply_path;     // --apply
+  std::string input = "-";    // IMAGE, or the record file with --records
+  // Orbit options given explicitly (they override an --apply record's), set by note_given().
+  bool fill_given = false, interpolation_given = false, disk_mask_given = false;
+
+  void add_to(CLI::App& app);
+  // Records which options the command line gave and validates the combination; call after
+  // parsing, before any I/O. Throws eq::UsageError.
+  void note_given(const CLI::App& app);
+};
+
+// Runs eq-canon; returns the exit status (kExitTrouble when --keep-going skipped records).
+int run_canon(const CanonOptions& options, std::FILE* out = stdout);
+
+}  // namespace eq::batch

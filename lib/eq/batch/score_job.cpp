@@ -1,0 +1,109 @@
+#include "eq/batch/score_job.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "eq/batch/image_fields.hpp"
+#include "eq/batch/ordered_pool.hpp"
+#include "eq/batch/progress.hpp"
+#include "eq/batch/record_stream.hpp"
+#include "eq/canon.hpp"
+#include "eq/error.hpp"
+#include "eq/exit_status.hpp"
+#include "eq/io/frame_reader.hpp"
+#include "eq/record.hpp"
+
+namespace eq::batch {
+namespace {
+
+struct FrameTask {
+  int number = 0;
+  io::Frame frame;
+};
+
+}  // namespace
+
+void ScoreOptions::add_to(CLI::App& app) {
+  orbit.add_to(app);
+  scoring.add_to(app);
+  app.add_option("--max-pixels", max_pixels, "refuse frames of more pixels")->capture_default_str();
+  batch.add_to(app);
+  app.add_option("IMAGE", input,
+                 "input image or frame stream, or with --records the record file (- for stdin)");
+}
+
+void ScoreOptions::validate(const CLI::App& app) const {
+  batch.validate(app, {});
+  if (max_pixels < 1)
+    throw UsageError("--max-pixels must be at least 1");
+  if (batch.image_fields.size() > 1)
+    throw UsageError("eq-score scores one image per record; give one --image-field");
+}
+
+int run_score(const ScoreOptions& o, std::FILE* out) {
+  const int threads = worker_count(o.batch.jobs);
+  const OrbitSpec spec = o.orbit.spec();
+  std::vector<std::unique_ptr<Scorer>> scorers;
+  for (int i = 0; i < threads; ++i)
+    scorers.push_back(o.scoring.make());
+  const io::Limits limits{static_cast<std::uint64_t>(o.max_pixels)};
+  const std::optional<long> total =
+      o.batch.total > 0 ? std::optional<long>(o.batch.total) : std::nullopt;
+
+  auto transform_of = [&](const cv::Mat& image, int worker) {
+    const Orbit orbit(image, spec);
+    Scorer& scorer = *scorers[worker];
+    return canonicalize(orbit, scorer.score(orbit), scorer.name(), o.scoring.tie_tolerance);
+  };
+
+  if (o.batch.records) {
+    const ImageField field = parse_image_fields(o.batch.image_fields).front();
+    const std::string root = record_root(o.batch.root, o.input);
+    RecordRun run;
+    run.input = o.input;
+    run.threads = threads;
+    run.keep_going = o.batch.keep_going;
+    run.total = total ? total : count_lines(o.input);
+    return run_records(
+        run,
+        [&](action::Json& record, int worker) {
+          const std::string name = image_path(record, field);
+          io::Frame frame;
+          try {
+            frame = io::read_image_file(resolve_path(root, name), limits);
+          } catch (const Error& e) {
+            throw Error("the record's " + field.pointer.to_string() + ": " + e.what());
+          }
+          record["eq"] = to_json(transform_of(frame.image, worker));
+          return action::dump_line(record);
+        },
+        out);
+  }
+
+  io::FrameReader reader(o.input, limits);
+  Progress progress(true, total);
+  const std::function<std::optional<FrameTask>()> next = [&]() -> std::optional<FrameTask> {
+    auto frame = reader.next();
+    if (!frame)
+      return std::nullopt;
+    return FrameTask{reader.frames_read(), std::move(*frame)};
+  };
+  const std::function<std::string(FrameTask&, int)> work = [&](FrameTask& task, int worker) {
+    nlohmann::json line = to_json(transform_of(task.frame.image, worker));
+    line["frame"] = task.number;
+    return line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  };
+  const std::function<void(std::string&)> emit = [&](std::string& line) {
+    if (std::fwrite(line.data(), 1, line.size(), out) != line.size())
+      throw Error(std::string("writing output failed: ") + std::strerror(errno));
+    progress.advance();
+  };
+  run_in_order<FrameTask, std::string>(threads, 2 * static_cast<std::size_t>(threads), next, work,
+                                       emit);
+  progress.finish();
+  return kExitSuccess;
+}
+
+}  // namespace eq::batch

@@ -1,0 +1,91 @@
+#!/usr/bin/env bash
+# Record streams through the whole tool chain: eq-score --records adds the same transform as
+# eq-canon --records; eq-uncanon --records maps the canonical actions back to the inputs'
+# (the input records are the oracle); GNU parallel --pipe gives the serial output.
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+py=/usr/bin/python3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+[ -f /usr/lib/python3/dist-packages/skimage/data/chelsea.png ] || {
+  echo "SKIP: python3-skimage is not installed"; exit 0; }
+
+check() {  # NAME EXPECTED GOT
+  if [ "$2" != "$3" ]; then
+    printf 'FAIL %s\n  expected: %s\n  got:      %s\n' "$1" "$2" "$3"
+    fail=1
+  fi
+}
+
+"$py" "$here/records_fixture.py" make "$tmp/in" || exit 1
+mkdir "$tmp/o"
+"$EQ_BIN/eq-canon" --records -f /action/pick=pixel_point -O "$tmp/o" "$tmp/in/records.jsonl" \
+  >"$tmp/canon.jsonl" || { echo "FAIL eq-canon"; exit 1; }
+
+# eq-score: the input records with the same "eq" eq-canon chose, nothing else changed.
+"$EQ_BIN/eq-score" --records -j 2 "$tmp/in/records.jsonl" >"$tmp/score.jsonl"
+check "eq-score: status" "0" "$?"
+check "eq-score vs eq-canon" "ok" "$("$py" - "$tmp/in/records.jsonl" "$tmp/score.jsonl" "$tmp/canon.jsonl" <<'PY'
+import json, sys
+ins, scores, canons = ([json.loads(l) for l in open(p)] for p in sys.argv[1:4])
+for i, s, c in zip(ins, scores, canons):
+    eq = s.pop("eq")
+    if s != i or list(s) != list(i):
+        print("fields changed:", s); sys.exit()
+    if eq != c["eq"]:
+        print("eq differs:", eq, c["eq"]); sys.exit()
+print("ok")
+PY
+)"
+
+# eq-uncanon --records: the canonical picks mapped back are the input picks.
+"$EQ_BIN/eq-uncanon" --records -f /action/pick=pixel_point "$tmp/canon.jsonl" >"$tmp/back.jsonl"
+check "eq-uncanon: status" "0" "$?"
+check "eq-uncanon round trip" "ok" "$("$py" - "$tmp/in/records.jsonl" "$tmp/back.jsonl" <<'PY'
+import json, sys
+ins, backs = ([json.loads(l) for l in open(p)] for p in sys.argv[1:3])
+if len(ins) != len(backs) or not ins:
+    print("counts", len(ins), len(backs)); sys.exit()
+for i, b in zip(ins, backs):
+    want, got = i["action"]["pick"], b["action"]["pick"]
+    if max(abs(w - g) for w, g in zip(want, got)) > 1e-9:
+        print("pick", got, "want", want); sys.exit()
+    if list(b) != ["id", "image", "height", "action", "z", "eq"]:
+        print("keys", list(b)); sys.exit()
+print("ok")
+PY
+)"
+# ... and --inverse maps the input records' picks into the canonical frame, as eq-canon did.
+"$py" -c '
+import json, sys
+for i, c in zip(open(sys.argv[1]), open(sys.argv[2])):
+    r = json.loads(i); r["eq"] = json.loads(c)["eq"]; print(json.dumps(r))' \
+  "$tmp/in/records.jsonl" "$tmp/canon.jsonl" >"$tmp/with_eq.jsonl"
+"$EQ_BIN/eq-uncanon" --records --inverse -f /action/pick=pixel_point "$tmp/with_eq.jsonl" |
+  "$py" -c 'import json,sys; [print(json.loads(l)["action"]["pick"]) for l in sys.stdin]' >"$tmp/inv"
+"$py" -c 'import json,sys; [print(json.loads(l)["action"]["pick"]) for l in open(sys.argv[1])]' \
+  "$tmp/canon.jsonl" >"$tmp/fwd"
+cmp -s "$tmp/inv" "$tmp/fwd" || { echo "FAIL eq-uncanon --inverse differs from eq-canon's action"; fail=1; }
+
+# eq-uncanon --records refuses -t and records without "eq".
+echo '{"action":{"pick":[1,2]}}' | "$EQ_BIN/eq-uncanon" --records -f /action/pick=pixel_point \
+  >"$tmp/out" 2>"$tmp/err"
+check "no eq: status" "2" "$?"
+check "no eq: stdout" "" "$(cat "$tmp/out")"
+check "no eq: message" "eq-uncanon: standard input line 1: the record has no \"eq\" transform record" \
+  "$(cat "$tmp/err")"
+
+# GNU parallel: split the stream on lines, canonicalize the pieces, keep the order (-k).
+if command -v parallel >/dev/null; then
+  mkdir "$tmp/par"
+  parallel --pipe -N 1 -k -j 2 "$EQ_BIN/eq-canon" --records --root "$tmp/in" \
+    -f /action/pick=pixel_point -O "$tmp/par" <"$tmp/in/records.jsonl" >"$tmp/par.jsonl"
+  check "parallel: status" "0" "$?"
+  cmp -s "$tmp/canon.jsonl" "$tmp/par.jsonl" || { echo "FAIL parallel output differs from serial"; fail=1; }
+  diff -r "$tmp/o" "$tmp/par" >/dev/null || { echo "FAIL parallel images differ from serial"; fail=1; }
+else
+  echo "SKIP parallel part: GNU parallel is not installed (Debian package parallel)"
+fi
+
+exit $fail
