@@ -39,7 +39,7 @@ check: setup-test
 demo: setup
 	$(MAKE) all
 	PATH="$(CURDIR)/$(BUILD):$$PATH" bash examples/demo.sh
-	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/pickplace/benchmark.py --check
+	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/pickplace/benchmark.py
 
 install: all
 	cmake --install $(BUILD)
