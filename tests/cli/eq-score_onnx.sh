@@ -19,7 +19,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 for tool in eq-score eq-canon eq-check; do
   [ "$(ldd "$EQ_BIN/$tool" | grep -c dnn || true)" -eq 0 ] || fail "$tool links opencv_dnn"
 done
-ldd "$EQ_BIN/plugins/eq_dnn.so" | grep -q libopencv_dnn || fail "eq_dnn.so does not link dnn"
+[ "$(ldd "$EQ_BIN/plugins/eq_dnn.so" | grep -c libopencv_dnn)" -ge 1 ] || fail "eq_dnn.so does not link dnn"
 
 # A small photo of odd size, and its three quarter turns as a PNG stream.
 "$python" - "$data/chelsea.png" "$tmp" <<'PY'
