@@ -1,7 +1,6 @@
 #include "eq/check/command_scorer.hpp"
 
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "eq/check/policy.hpp"
 #include "eq/check/subprocess.hpp"
@@ -12,20 +11,7 @@
 namespace eq::check {
 
 CommandScorer::CommandScorer(ScorerCommand command) : m_command(std::move(command)) {
-  if (m_command.argv.empty())
-    throw UsageError("no scorer command given after '--'");
-  if (m_command.format != io::Format::png && m_command.format != io::Format::pnm &&
-      m_command.format != io::Format::pam) {
-    throw UsageError("the scorer format must be png, pnm or pam, not " +
-                     quote(io::to_string(m_command.format)));
-  }
-  if (!(m_command.timeout_seconds > 0 && m_command.timeout_seconds <= kMaxTimeoutSeconds)) {
-    std::ostringstream value;
-    value << m_command.timeout_seconds;
-    throw UsageError("--timeout must be a number of seconds in (0, " +
-                     std::to_string(static_cast<long>(kMaxTimeoutSeconds)) + "], not " +
-                     quote(value.str()));
-  }
+  check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "scorer");
 }
 
 std::string CommandScorer::name() const {

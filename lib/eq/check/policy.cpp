@@ -54,21 +54,25 @@ std::string with_stderr(const ProcessResult& result) {
 
 }  // namespace
 
-CommandPolicy::CommandPolicy(PolicyCommand command) : m_command(std::move(command)) {
-  if (m_command.argv.empty())
-    throw UsageError("no policy command given after '--'");
-  if (m_command.format != io::Format::png && m_command.format != io::Format::pnm &&
-      m_command.format != io::Format::pam) {
-    throw UsageError("the policy format must be png, pnm or pam, not " +
-                     quote(io::to_string(m_command.format)));
+void check_command(const std::vector<std::string>& argv, io::Format format, double timeout_seconds,
+                   const std::string& what) {
+  if (argv.empty())
+    throw UsageError("no " + what + " command given after '--'");
+  if (format != io::Format::png && format != io::Format::pnm && format != io::Format::pam) {
+    throw UsageError("the " + what + " format must be png, pnm or pam, not " +
+                     quote(io::to_string(format)));
   }
-  if (!(m_command.timeout_seconds > 0 && m_command.timeout_seconds <= kMaxTimeoutSeconds)) {
+  if (!(timeout_seconds > 0 && timeout_seconds <= kMaxTimeoutSeconds)) {
     std::ostringstream value;
-    value << m_command.timeout_seconds;
+    value << timeout_seconds;
     throw UsageError("--timeout must be a number of seconds in (0, " +
                      std::to_string(static_cast<long>(kMaxTimeoutSeconds)) + "], not " +
                      quote(value.str()));
   }
+}
+
+CommandPolicy::CommandPolicy(PolicyCommand command) : m_command(std::move(command)) {
+  check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "policy");
   m_uses_file = std::find(m_command.argv.begin() + 1, m_command.argv.end(), kImagePlaceholder) !=
                 m_command.argv.end();
 }

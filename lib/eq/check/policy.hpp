@@ -48,6 +48,12 @@ inline constexpr const char* kImagePlaceholder = "{}";
 inline constexpr std::size_t kMaxActionBytes = 1u << 20;
 inline constexpr double kMaxTimeoutSeconds = 86400.0;
 
+// Checks the command of an external program eq-check runs (`what`: "policy" or "scorer"):
+// throws eq::UsageError for an empty argv, a frame format other than png, pnm or pam, or a
+// timeout outside (0, kMaxTimeoutSeconds], naming the bad value.
+void check_command(const std::vector<std::string>& argv, io::Format format, double timeout_seconds,
+                   const std::string& what);
+
 class Policy {
  public:
   virtual ~Policy() = default;
