@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
       for (int i = 0; i < o.size(); ++i) {
         const cv::Mat& element = o.element(i);
         const eq::io::WriteOptions options{output.format_for(frame->format, element)};
-        nlohmann::json line = eq::to_json(eq::make_record(spec, frame->image.size(), i));
+        nlohmann::json line = eq::to_json(eq::make_record(spec, o.canvas(), i));
         line["frame"] = reader.frames_read();
         if (out_dir.empty()) {
           writer.write(element, options);

@@ -95,7 +95,7 @@ Selection select_element(const Orbit& orbit, const std::vector<double>& scores,
 TransformRecord canonicalize(const Orbit& orbit, const std::vector<double>& scores,
                              const std::string& scorer_name, double tie_tolerance) {
   const Selection selection = select_element(orbit, scores, tie_tolerance);
-  TransformRecord record = make_record(orbit.spec(), orbit.canvas().input, selection.element);
+  TransformRecord record = make_record(orbit.spec(), orbit.canvas(), selection.element);
   record.scorer = scorer_name;
   record.scores = scores;
   record.margin = selection.margin;

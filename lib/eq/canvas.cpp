@@ -48,14 +48,17 @@ Canvas make_canvas(cv::Size input, CanvasPolicy policy) {
     const int side = static_cast<int>(std::ceil(diagonal - 1e-9));
     size = {side, side};
   }
-  return {input, size, {(size.width - input.width) / 2, (size.height - input.height) / 2}};
+  return {input, size, {(size.width - input.width) / 2, (size.height - input.height) / 2}, {0, 0}};
 }
 
 cv::Mat place_on_canvas(const cv::Mat& image, const Canvas& canvas, double fill) {
-  if (canvas.size == image.size())
+  if (canvas.size == image.size() && canvas.offset == cv::Point(0, 0))
     return image;
   cv::Mat out(canvas.size, image.type(), cv::Scalar::all(fill));
-  image.copyTo(out(cv::Rect(canvas.offset, image.size())));
+  const cv::Rect placed =
+      cv::Rect(canvas.offset, image.size()) & cv::Rect(cv::Point(0, 0), out.size());
+  if (!placed.empty())
+    image(cv::Rect(placed.tl() - canvas.offset, placed.size())).copyTo(out(placed));
   return out;
 }
 

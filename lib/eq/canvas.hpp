@@ -8,7 +8,9 @@
 //            when W - H is even (otherwise pixel centres fall between pixels and are interpolated).
 //   diagonal pad, centred, to a square of side ceil(sqrt(W^2 + H^2)), so that no input pixel
 //            leaves the canvas under any rotation (for approximate groups such as C8).
-// Centred offsets round down: offset = (side - W) / 2 in integers.
+// Centred offsets round down: offset = (side - W) / 2 in integers. A translation canonicalizer
+// (translation.hpp) adds an integer shift to the offset; the input may then reach past the
+// canvas, and what lies outside is cut.
 
 #include <opencv2/core.hpp>
 #include <string>
@@ -28,7 +30,11 @@ std::vector<std::string> canvas_policy_names();
 struct Canvas {
   cv::Size input;    // W x H of the image
   cv::Size size;     // the canvas
-  cv::Point offset;  // where the input's pixel (0, 0) lands on the canvas
+  cv::Point offset;  // where the input's pixel (0, 0) lands on the canvas (shift included)
+  cv::Point shift;   // the part of offset that a translation canonicalizer added
+
+  // The same canvas with the input moved by `by` more.
+  Canvas shifted(cv::Point by) const { return {input, size, offset + by, shift + by}; }
 
   // Input pixel -> canvas pixel (a pure translation).
   Affine2 placement() const { return Affine2::translation(offset.x, offset.y); }
@@ -39,7 +45,8 @@ struct Canvas {
 // Throws eq::Error for an empty input size.
 Canvas make_canvas(cv::Size input, CanvasPolicy policy);
 
-// The image placed on the canvas, the rest set to `fill` in every channel.
+// The image placed on the canvas, the rest set to `fill` in every channel; the parts of the
+// image that fall outside the canvas are cut.
 cv::Mat place_on_canvas(const cv::Mat& image, const Canvas& canvas, double fill);
 
 }  // namespace eq

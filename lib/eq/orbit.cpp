@@ -108,7 +108,10 @@ void check_actable(const cv::Mat& image) {
 }
 
 ElementGeometry element_geometry(const OrbitSpec& spec, cv::Size input, int index) {
-  const Canvas canvas = make_canvas(input, spec.canvas);
+  return element_geometry(spec, make_canvas(input, spec.canvas), index);
+}
+
+ElementGeometry element_geometry(const OrbitSpec& spec, const Canvas& canvas, int index) {
   const Affine2 turn = Affine2::about(spec.group.linear(index), canvas.centre());
   return {index, turn * canvas.placement(), canvas.size, is_grid_permutation(turn)};
 }
@@ -151,7 +154,12 @@ cv::Mat act_on_canvas(const cv::Mat& canvas_image, const OrbitSpec& spec, const 
 }
 
 Orbit::Orbit(const cv::Mat& image, const OrbitSpec& spec)
-    : m_spec(spec), m_canvas(make_canvas(image.size(), spec.canvas)) {
+    : Orbit(image, spec,
+            centring_shift(image, make_canvas(image.size(), spec.canvas), spec.translation,
+                           spec.fill)) {}
+
+Orbit::Orbit(const cv::Mat& image, const OrbitSpec& spec, cv::Point shift)
+    : m_spec(spec), m_canvas(make_canvas(image.size(), spec.canvas).shifted(shift)) {
   check_actable(image);
   m_canvas_image = place_on_canvas(image, m_canvas, spec.fill);
   if (spec.disk_mask) {

@@ -9,6 +9,9 @@
 // cv::warpAffine (bilinear for images, nearest for label or depth maps) and are marked inexact.
 // An optional disk mask fills every pixel outside the disk inscribed in the canvas, so that
 // approximate rotations do not bring corners in or out of view.
+// With a translation canonicalizer (translation.hpp) the input is first moved on the canvas by
+// the integer shift that brings its centring point to the canvas centre; every element then
+// turns that centred canvas about its centre.
 //
 // Images: 8-bit, 16-bit or 32-bit float, 1 to 4 channels, in the file's channel order.
 
@@ -20,6 +23,7 @@
 #include "eq/canvas.hpp"
 #include "eq/group.hpp"
 #include "eq/transform.hpp"
+#include "eq/translation.hpp"
 
 namespace eq {
 
@@ -33,6 +37,7 @@ struct OrbitSpec {
   double fill = 0.0;
   Interpolation interpolation = Interpolation::bilinear;
   bool disk_mask = false;
+  Translation translation = Translation::none;
 };
 
 struct ElementGeometry {
@@ -42,7 +47,10 @@ struct ElementGeometry {
   bool exact = true;   // a pure permutation of pixels (see above)
 };
 
-// The geometry of element `index` for an input of `input` pixels.
+// The geometry of element `index` for an input placed on `canvas` (shift included).
+ElementGeometry element_geometry(const OrbitSpec& spec, const Canvas& canvas, int index);
+// The same for an input of `input` pixels placed without a shift. `exact` is the same with or
+// without one.
 ElementGeometry element_geometry(const OrbitSpec& spec, cv::Size input, int index);
 
 // Checks that the library can act on this image (depth, channels, size); throws eq::Error.
@@ -50,8 +58,12 @@ void check_actable(const cv::Mat& image);
 
 class Orbit {
  public:
-  // Places `image` on the canvas (and masks it). Throws eq::Error for images it cannot act on.
+  // Places `image` on the canvas, moved by the spec's translation canonicalizer (and masks it).
+  // Throws eq::Error for images it cannot act on.
   Orbit(const cv::Mat& image, const OrbitSpec& spec);
+  // The same with the shift given instead of found (to turn a further image, e.g. a height map,
+  // or to apply a recorded transform, exactly as the first one was).
+  Orbit(const cv::Mat& image, const OrbitSpec& spec, cv::Point shift);
 
   const OrbitSpec& spec() const { return m_spec; }
   const Group& group() const { return m_spec.group; }
@@ -60,9 +72,7 @@ class Orbit {
   // The input on the canvas: element 0.
   const cv::Mat& canvas_image() const { return m_canvas_image; }
 
-  ElementGeometry geometry(int index) const {
-    return element_geometry(m_spec, m_canvas.input, index);
-  }
+  ElementGeometry geometry(int index) const { return element_geometry(m_spec, m_canvas, index); }
   // Element `index`, made on first use and kept.
   const cv::Mat& element(int index) const;
 

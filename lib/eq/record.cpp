@@ -17,11 +17,11 @@ namespace {
 
 using nlohmann::json;
 
-const char* const kKnownKeys[] = {"group",     "element",      "g_est",          "angle",
-                                  "angle_deg", "mirror",       "input_size",     "canonical_size",
-                                  "canvas",    "fill",         "interpolation",  "disk_mask",
-                                  "exact",     "to_canonical", "from_canonical", "scorer",
-                                  "scores",    "margin",       "ambiguous",      "tie_tolerance"};
+const char* const kKnownKeys[] = {
+    "group",      "element",        "g_est",          "angle",  "angle_deg",     "mirror",
+    "input_size", "canonical_size", "canvas",         "fill",   "interpolation", "disk_mask",
+    "exact",      "to_canonical",   "from_canonical", "scorer", "scores",        "margin",
+    "ambiguous",  "tie_tolerance",  "translation",    "shift"};
 
 json size_json(cv::Size s) {
   return json::array({s.width, s.height});
@@ -96,19 +96,27 @@ Affine2 matrix_of(const json& j, const char* key) {
   return Affine2::from_rows(rows);
 }
 
+// Larger than any canvas the pixel limit allows, small enough for int arithmetic.
+constexpr long long kMaxShift = 1LL << 30;
+
 }  // namespace
 
-TransformRecord make_record(const OrbitSpec& spec, cv::Size input, int element) {
-  const ElementGeometry geometry = element_geometry(spec, input, element);
+TransformRecord make_record(const OrbitSpec& spec, const Canvas& canvas, int element) {
+  const ElementGeometry geometry = element_geometry(spec, canvas, element);
   TransformRecord record;
   record.spec = spec;
   record.element = element;
-  record.input_size = input;
+  record.input_size = canvas.input;
+  record.shift = canvas.shift;
   record.canonical_size = geometry.size;
   record.exact = geometry.exact;
   record.to_canonical = geometry.to_element;
   record.from_canonical = geometry.to_element.inverse();
   return record;
+}
+
+TransformRecord make_record(const OrbitSpec& spec, cv::Size input, int element) {
+  return make_record(spec, make_canvas(input, spec.canvas), element);
 }
 
 json to_json(const TransformRecord& r) {
@@ -134,6 +142,10 @@ json to_json(const TransformRecord& r) {
   j["margin"] = r.margin ? json(*r.margin) : json(nullptr);
   j["ambiguous"] = r.ambiguous;
   j["tie_tolerance"] = r.tie_tolerance;
+  if (r.spec.translation != Translation::none || r.shift != cv::Point(0, 0)) {
+    j["translation"] = to_string(r.spec.translation);
+    j["shift"] = json::array({r.shift.x, r.shift.y});
+  }
   for (const auto& [key, value] : r.extra.items()) {
     if (!j.contains(key))
       j[key] = value;
@@ -161,6 +173,17 @@ TransformRecord record_from_json(const json& j) {
                                                      : Interpolation::bilinear;
   r.spec.disk_mask = j.contains("disk_mask") ? boolean(j, "disk_mask") : false;
   r.input_size = size_of(j, "input_size");
+  if (j.contains("translation"))
+    r.spec.translation = parse_translation(text(j, "translation"));
+  if (j.contains("shift")) {
+    const json& v = j["shift"];
+    const bool valid = v.is_array() && v.size() == 2 && v[0].is_number_integer() &&
+                       v[1].is_number_integer() && std::abs(v[0].get<long long>()) <= kMaxShift &&
+                       std::abs(v[1].get<long long>()) <= kMaxShift;
+    if (!valid)
+      bad("shift", "[dx, dy] of integers", v);
+    r.shift = {v[0].get<int>(), v[1].get<int>()};
+  }
   r.canonical_size = size_of(j, "canonical_size");
   r.exact = boolean(j, "exact");
   r.to_canonical = matrix_of(j, "to_canonical");
@@ -243,6 +266,10 @@ TransformRecord read_record_file(const std::string& path) {
       throw;
     throw Error(name + ": " + e.what());
   }
+}
+
+Canvas record_canvas(const TransformRecord& record) {
+  return make_canvas(record.input_size, record.spec.canvas).shifted(record.shift);
 }
 
 void check_fits(const TransformRecord& record, cv::Size size, const std::string& what) {

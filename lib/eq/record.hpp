@@ -14,7 +14,9 @@
 //    "interpolation":"bilinear","disk_mask":false,"exact":true,
 //    "to_canonical":[[a,b,c],[d,e,f]],"from_canonical":[[...],[...]],
 //    "scorer":"moments","scores":[...],"margin":0.25,"ambiguous":false,"tie_tolerance":1e-6}
-// `margin` is null for a group of one element.
+// `margin` is null for a group of one element. With a translation canonicalizer the record also
+// holds "translation" (its mode) and "shift" ([dx, dy], the integer shift added to the canvas
+// offset; to_canonical includes it). A record without them has no shift.
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -40,12 +42,15 @@ struct TransformRecord {
   std::optional<double> margin;  // none for a one-element group
   bool ambiguous = false;
   double tie_tolerance = 0.0;
+  cv::Point shift;  // the translation canonicalizer's shift on the canvas (translation.hpp)
   nlohmann::json extra = nlohmann::json::object();  // unknown fields, passed through
 
   int g_est() const { return spec.group.inverse(element); }
 };
 
-// The record of element `element` of `spec` for an input of `input` pixels, with no scores.
+// The record of element `element` of `spec` for an input placed on `canvas`, with no scores.
+TransformRecord make_record(const OrbitSpec& spec, const Canvas& canvas, int element);
+// The same for an input of `input` pixels placed without a shift.
 TransformRecord make_record(const OrbitSpec& spec, cv::Size input, int element);
 
 nlohmann::json to_json(const TransformRecord& record);
@@ -59,6 +64,9 @@ nlohmann::json parse_json(const std::string& text, const std::string& source);
 
 // Reads the file (or "-" for stdin) whole and parses one record from it.
 TransformRecord read_record_file(const std::string& path);
+
+// The canvas the record's input was placed on: the canvas policy's, moved by the shift.
+Canvas record_canvas(const TransformRecord& record);
 
 // Throws eq::Error unless `record` was made for an input of `size` pixels.
 void check_fits(const TransformRecord& record, cv::Size size, const std::string& what);

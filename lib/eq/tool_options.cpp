@@ -18,6 +18,9 @@ void OrbitOptions::add_to(CLI::App& app) {
       ->capture_default_str();
   app.add_flag("--disk-mask", disk_mask,
                "fill everything outside the disk inscribed in the canvas");
+  app.add_option("--translate", translation,
+                 "centre the input on the canvas first: none, mass, foreground or peak")
+      ->capture_default_str();
 }
 
 OrbitSpec OrbitOptions::spec() const {
@@ -29,6 +32,7 @@ OrbitSpec OrbitOptions::spec() const {
   s.fill = fill;
   s.interpolation = parse_interpolation(interpolation);
   s.disk_mask = disk_mask;
+  s.translation = parse_translation(translation);
   return s;
 }
 

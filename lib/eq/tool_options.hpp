@@ -7,6 +7,7 @@
 //       --fill VALUE         value of pixels the input does not cover (default 0)
 //       --interp MODE        bilinear (default) or nearest, for inexact elements
 //       --disk-mask          fill everything outside the disk inscribed in the canvas
+//       --translate MODE     none (default), mass, foreground or peak: centre the input first
 //   -m, --scorer SCORER      the scorer (default moments); --list-scorers lists them
 //       --tie-tolerance T    scores within T of the best are tied (default 1e-9)
 //   -o, --format FORMAT      output image format (default: that of the input)
@@ -29,6 +30,7 @@ struct OrbitOptions {
   double fill = 0.0;
   std::string interpolation = "bilinear";
   bool disk_mask = false;
+  std::string translation = "none";
 
   void add_to(CLI::App& app);
   // Validates and converts; throws eq::UsageError naming the bad value.

@@ -139,8 +139,7 @@ Affine2 Calibration::canonical_for(const TransformRecord& record) const {
   if (canonical) {
     return *canonical;
   }
-  const Canvas canvas = make_canvas(record.input_size, record.spec.canvas);
-  return observation * canvas.placement().inverse();
+  return observation * record_canvas(record).placement().inverse();
 }
 
 FrameMap frame_map_for(const TransformRecord& record, bool inverse,

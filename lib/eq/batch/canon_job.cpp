@@ -108,7 +108,9 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
       if (o.disk_mask_given)
         frame_spec.disk_mask = spec.disk_mask;
     }
-    const Orbit orbit(task.frame.image, frame_spec);
+    // A recorded transform is applied as recorded, shift included; it is not found again.
+    const Orbit orbit = task.applied ? Orbit(task.frame.image, frame_spec, task.applied->shift)
+                                     : Orbit(task.frame.image, frame_spec);
     if (!task.applied) {
       Scorer* scorer = scorers.empty() ? nullptr : scorers[worker].get();
       const auto scores = task.scores ? *task.scores : scorer->score(orbit);
@@ -187,7 +189,7 @@ class RecordCanonicalizer {
       OrbitSpec spec = m_spec;
       if (m_fields[i].interpolation)
         spec.interpolation = *m_fields[i].interpolation;
-      const Orbit other(frame.image, spec);
+      const Orbit other(frame.image, spec, transform.shift);  // moved as the first image was
       images.push_back(encode(other.element(transform.element), frame.format, name));
     }
     if (!m_schema.empty())

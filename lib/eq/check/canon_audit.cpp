@@ -34,7 +34,51 @@ std::string format_margin(double margin) {
   return text;
 }
 
+// Matrices that agree to this are the same map (their entries are small integers or halves).
+constexpr double kMapTolerance = 1e-6;
+
+// The input moved by `by` inside a frame `margin` pixels larger on every side.
+cv::Mat moved_in_frame(const cv::Mat& image, int margin, cv::Point by, double fill) {
+  cv::Mat frame(image.rows + 2 * margin, image.cols + 2 * margin, image.type(),
+                cv::Scalar::all(fill));
+  image.copyTo(frame(cv::Rect(cv::Point(margin, margin) + by, image.size())));
+  return frame;
+}
+
+// The translation half of the audit (see the header): canon(shift_d F) == canon(F) byte for
+// byte, and to_canonical(shift_d F) * translation(d) == to_canonical(F).
+void audit_translations(const cv::Mat& image, const CanonAuditOptions& options, Scorer& scorer,
+                        CanonImageResult& result) {
+  const cv::Mat framed = moved_in_frame(image, kShiftMargin, {0, 0}, options.spec.fill);
+  const Canonicalized base =
+      canonicalize_image(framed, options.spec, scorer, options.tie_tolerance);
+  for (const cv::Point by : audit_shifts()) {
+    const cv::Mat moved = moved_in_frame(image, kShiftMargin, by, options.spec.fill);
+    const Canonicalized other =
+        canonicalize_image(moved, options.spec, scorer, options.tie_tolerance);
+    ++result.shifts;
+    if (!identical(base.image, other.image)) {
+      ++result.invariance_failures;
+      result.failures.push_back(
+          {-1, "invariance", mean_absolute_difference(base.image, other.image), 0, 0, by});
+      continue;
+    }
+    if (base.record.ambiguous || other.record.ambiguous)
+      continue;
+    const Affine2 composed = other.record.to_canonical * Affine2::translation(by.x, by.y);
+    if (composed.distance(base.record.to_canonical) > kMapTolerance) {
+      ++result.consistency_failures;
+      result.failures.push_back(
+          {-1, "consistency", 0.0, base.record.element, other.record.element, by});
+    }
+  }
+}
+
 }  // namespace
+
+std::vector<cv::Point> audit_shifts() {
+  return {{1, 0}, {0, 1}, {-1, 0}, {0, -1}, {2, -1}, {-2, 2}, {1, 2}};
+}
 
 double mean_absolute_difference(const cv::Mat& a, const cv::Mat& b) {
   if (a.size() != b.size() || a.type() != b.type())
@@ -73,9 +117,12 @@ CanonImageResult audit_canonicalizer(const cv::Mat& image, const std::string& la
     result.margins.push_back(*base.record.margin);
   lower_margin(result.min_margin, base.record.margin);
 
+  const bool translates = options.spec.translation != Translation::none;
+  const Orbit input_orbit(image, input_orbit_spec(options.spec));
   for (int g = 0; g < orbit.size(); ++g) {
+    const cv::Mat& turned_input = translates ? input_orbit.element(g) : orbit.element(g);
     const Canonicalized other =
-        canonicalize_image(orbit.element(g), turned, scorer, options.tie_tolerance);
+        canonicalize_image(turned_input, turned, scorer, options.tie_tolerance);
     lower_margin(result.min_margin, other.record.margin);
     if (other.record.margin)
       result.margins.push_back(*other.record.margin);
@@ -87,7 +134,7 @@ CanonImageResult audit_canonicalizer(const cv::Mat& image, const std::string& la
     result.max_difference = std::max(result.max_difference, difference);
     if (result.exact ? !same : !(difference <= options.image_tolerance)) {
       ++result.invariance_failures;
-      result.failures.push_back({g, "invariance", difference, 0, 0});
+      result.failures.push_back({g, "invariance", difference, 0, 0, {}});
     }
 
     if (base.record.ambiguous || other.record.ambiguous) {
@@ -96,11 +143,17 @@ CanonImageResult audit_canonicalizer(const cv::Mat& image, const std::string& la
     }
     const int expected = group.compose(g, base.record.g_est());
     const int found = other.record.g_est();
-    if (expected != found) {
+    // With a shift, the whole map must compose too: I -> g . I -> canonical equals I -> canonical.
+    const bool maps_compose = !translates || !result.exact ||
+                              (other.record.to_canonical * input_orbit.geometry(g).to_element)
+                                      .distance(base.record.to_canonical) <= kMapTolerance;
+    if (expected != found || !maps_compose) {
       ++result.consistency_failures;
-      result.failures.push_back({g, "consistency", 0.0, expected, found});
+      result.failures.push_back({g, "consistency", 0.0, expected, found, {}});
     }
   }
+  if (translates)
+    audit_translations(image, options, scorer, result);
   if (sheet) {
     std::vector<SheetTile> tiles;
     for (int g = 0; g < orbit.size(); ++g) {

@@ -12,6 +12,16 @@
 // the audit (margins.hpp), and the ambiguous cases are listed by image: the elements g whose
 // record of g . I is ambiguous, and the elements tied for the best score of I (a near-symmetric
 // input has several).
+//
+// With a translation canonicalizer (--translate) the turned copies g . I are drawn from the
+// input's own orbit (pipeline.hpp), consistency also asks that the whole maps compose
+// (to_canonical(g . I) * g == to_canonical(I), shift included), and the audit adds the shifts:
+// I is put in a frame kShiftMargin pixels larger on every side, F, and moved in it by each d of
+// audit_shifts(), shift_d F (nothing leaves the frame); then
+//   invariance   canon(shift_d F) == canon(F) byte for byte (for every group: the centred canvas
+//                is the same, so even interpolated orbits are the same);
+//   consistency  to_canonical(shift_d F) * translation(d) == to_canonical(F).
+// Such failures have element -1 and the shift d.
 
 #include <optional>
 #include <string>
@@ -40,7 +50,12 @@ struct CanonFailure {
   double difference = 0.0;  // invariance: mean absolute difference (inf for different sizes)
   int expected_g_est = 0;   // consistency: g * g_est(I)
   int found_g_est = 0;      //              g_est(g . I)
+  cv::Point shift;          // a translation case's d (element -1); (0, 0) for a turn
 };
+
+// How far the translation cases move the input, and the frame that leaves room for it.
+constexpr int kShiftMargin = 2;
+std::vector<cv::Point> audit_shifts();
 
 struct CanonImageResult {
   std::string image;
@@ -50,6 +65,7 @@ struct CanonImageResult {
   int invariance_failures = 0;
   int consistency_failures = 0;
   int ambiguous = 0;
+  int shifts = 0;  // translation cases checked
   std::optional<double> min_margin;
   double max_difference = 0.0;
   int element = 0;  // i* of I

@@ -6,6 +6,7 @@
 #include "eq/check/subprocess.hpp"
 #include "eq/error.hpp"
 #include "eq/io/frame_writer.hpp"
+#include "eq/json_limits.hpp"
 #include "eq/scores_input.hpp"
 
 namespace eq::check {
@@ -42,6 +43,7 @@ std::vector<double> CommandScorer::score(const Orbit& orbit) {
   const std::string said = line.empty() ? " (nothing on stderr)" : "; its stderr says: " + line;
   if (!result.succeeded())
     throw Error(who + " " + result.describe(options) + said);
+  check_json_limits(result.output, who + " printed output that");
   nlohmann::json output = nlohmann::json::parse(result.output, nullptr, false);
   if (output.is_object() && output.contains("scores"))
     output = output["scores"];

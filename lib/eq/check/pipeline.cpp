@@ -26,6 +26,15 @@ OrbitSpec turned_spec(const OrbitSpec& spec) {
   return turned;
 }
 
+OrbitSpec input_orbit_spec(const OrbitSpec& spec) {
+  OrbitSpec plain = spec;
+  if (spec.translation != Translation::none) {
+    plain.translation = Translation::none;
+    plain.disk_mask = false;
+  }
+  return plain;
+}
+
 bool orbit_exact(const OrbitSpec& spec, cv::Size input) {
   for (int i = 0; i < spec.group.order(); ++i) {
     if (!element_geometry(spec, input, i).exact)

@@ -9,6 +9,10 @@
 // `keep` (turned_spec): for the square policy this changes nothing (the copy is square), and for
 // the diagonal policy it keeps the copy from being padded a second time, so that canon(g . I)
 // and canon(I) have the same size and can be compared.
+//
+// With a translation canonicalizer the orbit's elements are turns of the *centred* canvas,
+// which may have cut pixels off; the turned copies are then drawn from the orbit of the input
+// as given (input_orbit_spec: no shift, no mask), so that g . I holds all of I.
 
 #include <opencv2/core.hpp>
 #include <string>
@@ -30,6 +34,9 @@ Canonicalized canonicalize_orbit(const Orbit& orbit, Scorer& scorer, double tie_
 
 // The options for canonicalizing an image that is already on the canvas of `spec` (see above).
 OrbitSpec turned_spec(const OrbitSpec& spec);
+
+// The spec of the orbit the turned copies g . I are drawn from (see above).
+OrbitSpec input_orbit_spec(const OrbitSpec& spec);
 
 // True when every element of the orbit of an `input`-sized image is a grid permutation.
 bool orbit_exact(const OrbitSpec& spec, cv::Size input);

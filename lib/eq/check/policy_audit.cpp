@@ -54,14 +54,19 @@ std::vector<SheetTile> PolicyAuditor::check_orbit(const cv::Mat& image, const Or
   const std::string name = quote(label);
   const nlohmann::ordered_json base = action_for(image, options.spec, name + " as given", raw);
   const OrbitSpec turned = turned_spec(options.spec);
+  // g . I itself: with a translation canonicalizer the orbit's elements are centred (and may
+  // have lost pixels), so the turned inputs come from the input's own orbit.
+  const bool translates = options.spec.translation != Translation::none;
+  const Orbit input_orbit(image, input_orbit_spec(options.spec));
+  const Orbit& inputs = translates ? input_orbit : orbit;
   std::vector<SheetTile> tiles;
   for (int g = 0; g < orbit.size(); ++g) {
     const std::string context = name + " turned by element " + describe_element(group, g);
-    const nlohmann::ordered_json found = action_for(orbit.element(g), turned, context, raw);
+    const nlohmann::ordered_json found = action_for(inputs.element(g), turned, context, raw);
     nlohmann::ordered_json expected;
     std::vector<action::FieldDistance> distances;
     try {
-      expected = m_schema.apply(base, orbit.geometry(g).to_element);
+      expected = m_schema.apply(base, inputs.geometry(g).to_element);
       distances = m_schema.compare(found, expected);
     } catch (const Error& e) {
       throw Error("comparing the actions for " + context + ": " + e.what());
@@ -80,7 +85,7 @@ std::vector<SheetTile> PolicyAuditor::check_orbit(const cv::Mat& image, const Or
     if (counted)
       ++m_audit.cases;
     if (m_sheet) {
-      const cv::Mat& element = orbit.element(g);
+      const cv::Mat& element = inputs.element(g);
       const cv::Point2d centre((element.cols - 1) / 2.0, (element.rows - 1) / 2.0);
       SheetTile tile{element, describe_element(group, g), false, failed, {}};
       tile.marks = action_marks(m_schema, expected, kExpectedColour, true, centre);

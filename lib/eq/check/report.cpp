@@ -51,7 +51,9 @@ class Table {
 
 std::string spec_summary(const OrbitSpec& spec, const std::string& scorer) {
   return spec.group.name() + ", scorer " + scorer + ", canvas " + to_string(spec.canvas) +
-         (spec.disk_mask ? ", disk mask" : "");
+         (spec.disk_mask ? ", disk mask" : "") +
+         (spec.translation != Translation::none ? ", translate " + to_string(spec.translation)
+                                                : std::string());
 }
 
 std::string tolerance_text(const FieldStatistics& f) {
@@ -246,6 +248,19 @@ void print_report(const CanonAudit& audit, std::ostream& out) {
         out << "...\n";
       if (listed > kMaxListedFailures)
         continue;
+      if (f.element < 0) {
+        const std::string moved =
+            "moved by (" + std::to_string(f.shift.x) + ", " + std::to_string(f.shift.y) + ")";
+        if (f.property == "invariance") {
+          out << r.image << ", " << moved << ": canon(shift_d F) differs from canon(F) (mean "
+              << "absolute difference " << format_number(f.difference) << ")\n";
+        } else {
+          out << r.image << ", " << moved << ": to_canonical(shift_d F) * d is not "
+              << "to_canonical(F) (elements " << f.found_g_est << " and " << f.expected_g_est
+              << ")\n";
+        }
+        continue;
+      }
       const std::string element = describe_element(spec.group, f.element);
       if (f.property == "invariance") {
         out << r.image << ", element " << element
@@ -259,8 +274,13 @@ void print_report(const CanonAudit& audit, std::ostream& out) {
   }
   out << "verdict: ";
   if (invariance + consistency == 0) {
+    long shifts = 0;
+    for (const auto& r : audit.images)
+      shifts += r.shifts;
     out << "pass: " << plural(static_cast<long>(audit.images.size()), "image") << ", "
-        << plural(elements, "element") << ", canonicalization invariant and consistent";
+        << plural(elements, "element")
+        << (shifts > 0 ? ", " + plural(shifts, "shift") : std::string())
+        << ", canonicalization invariant and consistent";
   } else {
     out << "FAIL: " << plural(invariance, "invariance failure") << ", "
         << plural(consistency, "consistency failure") << " in " << plural(elements, "element");
@@ -279,6 +299,8 @@ json to_json(const CanonAudit& audit) {
     json failures = json::array();
     for (const auto& f : r.failures) {
       json j = {{"element", f.element}, {"property", f.property}};
+      if (f.element < 0)
+        j["shift"] = {f.shift.x, f.shift.y};
       if (f.property == "invariance") {
         j["difference"] = number_json(f.difference);
       } else {
@@ -291,6 +313,7 @@ json to_json(const CanonAudit& audit) {
                       {"size", {r.size.width, r.size.height}},
                       {"exact", r.exact},
                       {"elements", r.elements},
+                      {"shifts", r.shifts},
                       {"element", r.element},
                       {"invariance_failures", r.invariance_failures},
                       {"consistency_failures", r.consistency_failures},
@@ -314,6 +337,7 @@ json to_json(const CanonAudit& audit) {
           {"scorer", audit.scorer_name},
           {"canvas", to_string(spec.canvas)},
           {"disk_mask", spec.disk_mask},
+          {"translation", to_string(spec.translation)},
           {"image_tolerance", audit.options.image_tolerance},
           {"images", images},
           {"margins", margins_json(all_margins(audit), audit.options.tie_tolerance)},

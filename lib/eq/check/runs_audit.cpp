@@ -152,6 +152,9 @@ class RecordChecker {
     if (recorded.canonical_size != fresh.canonical_size)
       mismatch(out, "canonical_size", size_json(recorded.canonical_size),
                size_json(fresh.canonical_size));
+    if (recorded.shift != fresh.shift)
+      mismatch(out, "shift", json::array({recorded.shift.x, recorded.shift.y}),
+               json::array({fresh.shift.x, fresh.shift.y}));
     const double to = recorded.to_canonical.distance(fresh.to_canonical);
     if (!(to <= kMatrixTolerance))
       mismatch(out, "to_canonical", rows_json(recorded.to_canonical), rows_json(fresh.to_canonical),

@@ -72,7 +72,9 @@ void ScorerAuditor::add_image(const cv::Mat& image, const std::string& label) {
     m_audit.min_tolerance = std::min(m_audit.min_tolerance, tolerance);
     m_audit.max_tolerance = std::max(m_audit.max_tolerance, tolerance);
   }
-  const OrbitSpec turned = turned_spec(options.spec);
+  // The elements are on the canvas (and centred) already: their orbits must not move them again.
+  OrbitSpec turned = turned_spec(options.spec);
+  turned.translation = Translation::none;
   for (int g = 0; g < orbit.size(); ++g) {
     const Orbit turned_orbit(orbit.element(g), turned);
     const std::vector<double> scores = scores_of(
