@@ -8,6 +8,8 @@
 #   coins.png         a non-square grey photo, 384x303 (scikit-image's coins.png)
 #   height.pfm        a 1-channel float height map of photo.png's size (a bump, in metres)
 #   a.pam, b.pam      two small 64x48 RGB PAM frames (P7), a bright blob in each
+#   l.pgm, l-moved.pgm  a shaded L-shaped block on a black 48x40 table (P5), and the same
+#                     block turned a quarter turn and moved elsewhere on a 40x48 table
 #   scene.png         a tabletop scene: the first of $EQ_SOURCE_DIR/examples/scenes/*.png,
 #                     or scikit-image's coffee.png when there is none
 #   pick_policy.py    $EQ_SOURCE_DIR/examples/policy/pick_policy.py (a non-equivariant policy
@@ -82,6 +84,25 @@ sub pam {
 }
 pam("$dir/a.pam", 64, 48, 15, 10, 230, 120, 40);
 pam("$dir/b.pam", 64, 48, 50, 36, 40, 200, 120);
+
+# An L of 4x14 and 10x4 pixels, shaded 90 + 4 y + 3 x: at (5, 3) on a 48x40 table, and turned
+# a quarter turn counter-clockwise as displayed ((x, y) -> (y, 9 - x)) at (21, 30) on 40x48.
+sub pgm {
+  my ($path, $w, $h, $turned, $ox, $oy) = @_;
+  my @pixels = (0) x ($w * $h);
+  for my $y (0 .. 13) {
+    for my $x (0 .. 9) {
+      next unless $x < 4 || $y >= 10;
+      my ($u, $v) = $turned ? ($y, 9 - $x) : ($x, $y);
+      $pixels[($oy + $v) * $w + $ox + $u] = 90 + 4 * $y + 3 * $x;
+    }
+  }
+  open(my $f, '>:raw', $path) or die "$path: $!";
+  print $f "P5\n$w $h\n255\n", pack('C*', @pixels);
+  close($f) or die "$path: $!";
+}
+pgm("$dir/l.pgm", 48, 40, 0, 5, 3);
+pgm("$dir/l-moved.pgm", 40, 48, 1, 21, 30);
 
 open(my $png, '<:raw', "$dir/photo.png") or die "photo.png: $!";
 read($png, my $head, 24) == 24 or die "photo.png: short file";
