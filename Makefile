@@ -52,7 +52,7 @@ format:
 	find lib tools tests bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
 
 sanitize: setup-test
-	$(MAKE) all BUILD=build-asan CMAKE_FLAGS="-DEQ_SANITIZE=ON -DEQ_WERROR=ON"
+	$(MAKE) all BUILD=build-asan CMAKE_FLAGS="-DEQ_SANITIZE=ON -DEQ_WERROR=ON -DEQ_BUILD_BENCH=OFF"
 	rm -rf $(SANITIZER_LOGS) && mkdir -p $(SANITIZER_LOGS)
 	cd build-asan && \
 	  ASAN_OPTIONS=detect_leaks=1:exitcode=86:log_path=$(SANITIZER_LOGS)/asan \

@@ -5,9 +5,13 @@
 # Rows: the latency of one eq-canon process on one 224x224 PNG photo; the throughput of
 # eq-canon (built-in scorer, C4) on 224x224 photo streams (PNG, PAM), Fashion-MNIST test
 # digits (PNG, PAM) and a record stream of 320x160 RGB images with height maps, on 1 and 2
-# threads; the ONNX CNN scorer when a model is there; RSS at 100 and 100,000 frames.
+# threads; the ONNX CNN scorer on Fashion-MNIST digits (examples/fashion-mnist/cnn.onnx, when
+# it is there) and on the 224x224 photo streams (a small seeded CNN that bench/make_cnn.py
+# writes into the work folder, when python3-torch is there); RSS at 100 and 100,000 frames.
 # Columns: eq-canon; the floor (decode + encode alone, same reader and encoder: eq_floor, or
-# eq-canon -g C1 for records); bench/reference.py (numpy + OpenCV's Python module). Every
+# eq-canon -g C1 for records); bench/reference.py (numpy + OpenCV's Python module; for the
+# 224x224 CNN rows, "py=cv2.dnn" runs the same ONNX file with cv2.dnn and "py=torch" the same
+# network and weights in torch, both with the pre-processing of cnn224.json). Every
 # figure is a whole process, start-up included, as a user runs it (reference.py also prints
 # the time of its work alone, imports excluded, on stderr).
 # Inputs are made here from Debian's python3-skimage photos and dataset-fashion-mnist (no
@@ -98,6 +102,31 @@ else
     c=$(median_seconds "'$canon' -j $j -m 'onnx:$model' '$work/fashion.pam'")
     p=$([ $j = 1 ] && median_seconds "'$py' '$here/reference.py' cnn '$work/fashion.pam' /dev/null /dev/null '$model' dnn 2>/dev/null" || true)
     row "ONNX CNN, fashion.pam ($n), -j $j" "$n" "$bytes" "$c" "" "$p"
+  done
+fi
+
+# The 224x224 CNN (bench/make_cnn.py: random seeded weights, about 20 M multiply-adds per C4
+# orbit), eq-canon -m onnx: against reference.py cnn with cv2.dnn and with torch.
+if ! "$py" -c 'import torch' 2>/dev/null; then
+  echo "(no ONNX CNN 224x224 rows: python3-torch is not importable; bench/make_cnn.py needs it)"
+elif ! "$py" "$here/make_cnn.py" "$work" >/dev/null 2>"$work/cnn224.err"; then
+  echo "(no ONNX CNN 224x224 rows: bench/make_cnn.py failed: $(tail -n 1 "$work/cnn224.err"))"
+elif ! "$canon" -m "onnx:$work/cnn224.onnx:$work/cnn224.json" "$work/photo224.png" >/dev/null 2>"$work/onnx224.err"; then
+  echo "(no ONNX CNN 224x224 rows: eq-canon -m onnx: failed: $(head -n 1 "$work/onnx224.err"))"
+else
+  echo "ONNX CNN 224x224 (bench/make_cnn.py), eq-canon -m onnx: vs reference.py cnn (py= the python column):"
+  spec="onnx:$work/cnn224.onnx:$work/cnn224.json"
+  for stream in photos224.png photos224.pam; do
+    [ -f "$work/$stream" ] || continue
+    n=$(cat "$work/$stream.count")
+    bytes=$(stat -c %s "$work/$stream")
+    for j in 1 2; do
+      c=$(median_seconds "'$canon' -j $j -m '$spec' -t '$work/t.jsonl' '$work/$stream'")
+      for kind in dnn torch; do
+        p=$(median_seconds "'$py' '$here/reference.py' cnn '$work/$stream' /dev/null /dev/null '$work/cnn224.onnx' $kind '$work/cnn224.json' -j $j 2>/dev/null")
+        row "$stream ($n), -j $j, py=$([ $kind = dnn ] && echo cv2.dnn || echo torch)" "$n" "$bytes" "$c" "" "$p"
+      done
+    done
   done
 fi
 
