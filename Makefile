@@ -52,7 +52,8 @@ format:
 	find lib tools tests bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
 
 sanitize: setup-test
-	$(MAKE) all BUILD=build-asan CMAKE_FLAGS="-DEQ_SANITIZE=ON -DEQ_WERROR=ON -DEQ_BUILD_BENCH=OFF"
+	$(MAKE) all BUILD=build-asan CMAKE_FLAGS="-DEQ_SANITIZE=ON -DEQ_WERROR=ON -DEQ_BUILD_BENCH=OFF \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO='-O2 -g1 -DNDEBUG'"
 	rm -rf $(SANITIZER_LOGS) && mkdir -p $(SANITIZER_LOGS)
 	cd build-asan && \
 	  ASAN_OPTIONS=detect_leaks=1:exitcode=86:log_path=$(SANITIZER_LOGS)/asan \
