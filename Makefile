@@ -64,7 +64,7 @@ sanitize: setup-test
 	  head -n 30 $(SANITIZER_LOGS)/* >&2; exit 1; fi
 	@echo "sanitize: no sanitizer reports"
 
-fuzz:
+fuzz: setup-test
 	bash tests/fuzz/run.sh -j $(JOBS) all $(FUZZ_SECONDS)
 
 clean:

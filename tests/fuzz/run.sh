@@ -45,7 +45,11 @@ for target in "${targets[@]}"; do
 done
 
 if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S "$src" -B "$build" -G Ninja -DCMAKE_CXX_COMPILER="${CXX:-clang++}" \
+  generator=()
+  if command -v ninja >/dev/null; then
+    generator=(-G Ninja)
+  fi
+  cmake -S "$src" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER="${CXX:-clang++}" \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEQ_FUZZ=ON -DEQ_BUILD_TESTS=OFF
 fi
 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
