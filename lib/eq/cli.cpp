@@ -8,6 +8,7 @@
 
 #include "eq/error.hpp"
 #include "eq/exit_status.hpp"
+#include "eq/memory.hpp"
 
 namespace eq {
 namespace {
@@ -77,6 +78,7 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<int()>& b
   }
   // OpenCV must not print its own error banners on stderr; we print one line per error.
   cv::redirectError([](int, const char*, const char*, const char*, int, void*) { return 0; });
+  keep_freed_memory();
   int status = kExitSuccess;
   try {
     try {

@@ -5,7 +5,8 @@
 // status 0; a usage error as "eq-TOOL: message" plus "Try 'eq-TOOL --help' for more
 // information." on stderr with status 2; eq::Error from the body as one "eq-TOOL: message"
 // line with status 2; and a checked flush and close of stdout, so that a late write error
-// (a full disk, a closed pipe) is a failure and never a silent truncation.
+// (a full disk, a closed pipe) is a failure and never a silent truncation. Before parsing it
+// tunes the allocator for frame streams (memory.hpp).
 
 #include <CLI/CLI.hpp>
 #include <functional>
