@@ -131,12 +131,24 @@ else
 fi
 
 echo
-echo "Latency of one whole process on one 224x224 PNG photo (median of 50 runs):"
+# With hyperfine (scripts/setup-deps --bench) the processes are timed without a shell around
+# them (-N): a bash -c costs a few milliseconds here, as much as the floor being measured.
+if command -v hyperfine >/dev/null; then
+  echo "Latency of one whole process on one 224x224 PNG photo (hyperfine -N, median of 50 runs):"
+else
+  echo "Latency of one whole process on one 224x224 PNG photo (median of 50 runs, bash -c included):"
+fi
 lat() {
   local i
+  if command -v hyperfine >/dev/null; then
+    hyperfine -N -w 5 -r 50 --export-json "$work/lat.json" "$1" >/dev/null 2>&1
+    "$py" -c 'import json, sys; print("%.1f ms" % (1000 * json.load(open(sys.argv[1]))["results"][0]["median"]))' "$work/lat.json"
+    return
+  fi
   for i in $(seq 50); do seconds_of "$1"; echo; done | median | awk '{printf "%.1f ms", $1 * 1000}'
 }
-printf '  %-44s %s\n' "eq-canon -t t.json photo.png > canon.png" "$(lat "'$canon' -t '$work/t.json' '$work/photo224.png'")"
+printf '  %-44s %s\n' "eq-canon -t t.json photo.png > canon.png" "$(lat "$canon -t $work/t.json $work/photo224.png")"
+printf '  %-44s %s\n' "eq-canon --version (libraries loaded, no work)" "$(lat "$canon --version")"
 printf '  %-44s %s\n' "/bin/true (process floor)" "$(lat /bin/true)"
 printf '  %-44s %s\n' "python3 reference.py one (median of 5)" \
   "$(for i in 1 2 3 4 5; do seconds_of "'$py' '$here/reference.py' one '$work/photo224.png' /dev/null /dev/null 2>/dev/null"; echo; done | median | awk '{printf "%.1f ms", $1 * 1000}')"
