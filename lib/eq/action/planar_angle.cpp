@@ -71,18 +71,7 @@ class PlanarAngle : public FieldType {
     return read_numbers(value, 1, where, "a number")[0];
   }
 
-  double wrapped(double v) const {
-    if (!m_wrap) {
-      return v;
-    }
-    const auto [lo, hi] = *m_wrap;
-    double r = std::fmod(v - lo, hi - lo);
-    if (r < 0) {
-      r += hi - lo;
-    }
-    const double out = lo + r;
-    return out >= hi ? lo : out;
-  }
+  double wrapped(double v) const { return wrap_angle(v, m_wrap); }
 
   bool m_degrees;
   bool m_clockwise;
@@ -109,6 +98,19 @@ std::shared_ptr<const FieldType> parse(Attributes& attributes) {
 }
 
 }  // namespace
+
+double wrap_angle(double v, const std::optional<std::pair<double, double>>& range) {
+  if (!range) {
+    return v;
+  }
+  const auto [lo, hi] = *range;
+  double r = std::fmod(v - lo, hi - lo);
+  if (r < 0) {
+    r += hi - lo;
+  }
+  const double out = lo + r;
+  return out >= hi ? lo : out;
+}
 
 FieldTypeInfo planar_angle_type() {
   return {"planar_angle",

@@ -17,10 +17,17 @@
 // This holds for maps whose linear part is a rotation or a mirror, as every transform record's
 // is. distance() is |a - b| modulo the period, in the field's units.
 
+#include <optional>
+#include <utility>
+
 #include "eq/action/field_type.hpp"
 
 namespace eq::action {
 
 FieldTypeInfo planar_angle_type();
+
+// `v` brought into [lo, hi) by whole multiples of hi - lo; `v` itself without a range. Shared
+// by the angle types (planar_angle, yaw) that take a "wrap" attribute.
+double wrap_angle(double v, const std::optional<std::pair<double, double>>& range);
 
 }  // namespace eq::action

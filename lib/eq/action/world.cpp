@@ -4,6 +4,7 @@
 #include <numbers>
 #include <optional>
 
+#include "eq/action/planar_angle.hpp"
 #include "eq/error.hpp"
 
 namespace eq::action {
@@ -136,18 +137,7 @@ class YawType : public FieldType {
   }
 
  private:
-  double wrapped(double v) const {
-    if (!m_wrap) {
-      return v;
-    }
-    const auto [lo, hi] = *m_wrap;
-    double r = std::fmod(v - lo, hi - lo);
-    if (r < 0) {
-      r += hi - lo;
-    }
-    const double out = lo + r;
-    return out >= hi ? lo : out;
-  }
+  double wrapped(double v) const { return wrap_angle(v, m_wrap); }
 
   bool m_degrees;
   std::optional<std::pair<double, double>> m_wrap;
