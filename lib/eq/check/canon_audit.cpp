@@ -118,9 +118,12 @@ CanonImageResult audit_canonicalizer(const cv::Mat& image, const std::string& la
   lower_margin(result.min_margin, base.record.margin);
 
   const bool translates = options.spec.translation != Translation::none;
-  const Orbit input_orbit(image, input_orbit_spec(options.spec));
+  std::optional<Orbit> own_orbit;  // the input's own orbit, needed only when it is centred
+  if (translates)
+    own_orbit.emplace(image, input_orbit_spec(options.spec));
+  const Orbit& input_orbit = own_orbit ? *own_orbit : orbit;
   for (int g = 0; g < orbit.size(); ++g) {
-    const cv::Mat& turned_input = translates ? input_orbit.element(g) : orbit.element(g);
+    const cv::Mat& turned_input = input_orbit.element(g);
     const Canonicalized other =
         canonicalize_image(turned_input, turned, scorer, options.tie_tolerance);
     lower_margin(result.min_margin, other.record.margin);

@@ -1,5 +1,7 @@
 #include "eq/check/policy_audit.hpp"
 
+#include <optional>
+
 #include "eq/action/calibration.hpp"
 #include "eq/check/action_marks.hpp"
 #include "eq/check/inputs.hpp"
@@ -56,9 +58,10 @@ std::vector<SheetTile> PolicyAuditor::check_orbit(const cv::Mat& image, const Or
   const OrbitSpec turned = turned_spec(options.spec);
   // g . I itself: with a translation canonicalizer the orbit's elements are centred (and may
   // have lost pixels), so the turned inputs come from the input's own orbit.
-  const bool translates = options.spec.translation != Translation::none;
-  const Orbit input_orbit(image, input_orbit_spec(options.spec));
-  const Orbit& inputs = translates ? input_orbit : orbit;
+  std::optional<Orbit> own_orbit;
+  if (options.spec.translation != Translation::none)
+    own_orbit.emplace(image, input_orbit_spec(options.spec));
+  const Orbit& inputs = own_orbit ? *own_orbit : orbit;
   std::vector<SheetTile> tiles;
   for (int g = 0; g < orbit.size(); ++g) {
     const std::string context = name + " turned by element " + describe_element(group, g);
