@@ -20,9 +20,10 @@ option(EQ_PCH "Precompile the heavy third-party headers (OpenCV, Eigen, nlohmann
 
 include(GNUInstallDirs)
 
-# Only core and imgproc are linked into the tools: imgcodecs pulls in ~140 shared libraries and
-# costs 150-220 ms of start-up (shared/reference/platform-notes.md). Formats our own codecs do not
-# cover reach imgcodecs through a small plug-in that is loaded on first use.
+# Only core is linked into the tools: imgcodecs pulls in ~140 shared libraries and costs
+# 150-220 ms of start-up (shared/reference/platform-notes.md), imgproc about 7 ms. Formats our own
+# codecs do not cover reach imgcodecs, and turns off the pixel grid and ONNX pre-processing reach
+# imgproc, through small plug-ins that are loaded on first use (lib/eq/plugin/).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -55,7 +56,7 @@ target_compile_definitions(eqlib PRIVATE
   EQ_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/plugins"
   EQ_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/${EQ_PLUGIN_DIR}")
 target_link_libraries(eqlib
-  PUBLIC opencv_core opencv_imgproc Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
+  PUBLIC opencv_core Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE eq_warnings PNG::PNG JPEG::JPEG Threads::Threads ${CMAKE_DL_LIBS})
 # Third-party headers only: our own headers stay out, so a missing include still fails to build
 # with EQ_PCH=OFF (which the sanitizer build uses).
@@ -80,12 +81,17 @@ foreach(src ${EQ_PLUGIN_SOURCES})
   list(APPEND EQ_PLUGINS ${name})
 endforeach()
 
-# One binary per tools/eq-*.cpp, each linking only eqlib (core + imgproc, no imgcodecs, no dnn).
+# One binary per tools/eq-*.cpp, each linking only eqlib (OpenCV core; no imgproc, imgcodecs or
+# dnn). eq-check alone links imgproc, for the text and marks of its contact sheets: it is an
+# audit, run once over many frames, not a stage of a per-frame pipeline.
 file(GLOB EQ_TOOL_SOURCES CONFIGURE_DEPENDS tools/eq-*.cpp)
 foreach(src ${EQ_TOOL_SOURCES})
   get_filename_component(tool ${src} NAME_WE)
   add_executable(${tool} ${src})
   target_link_libraries(${tool} PRIVATE eqlib eq_warnings)
+  if(tool STREQUAL "eq-check")
+    target_link_libraries(${tool} PRIVATE opencv_imgproc)
+  endif()
   if(EQ_PLUGINS)
     add_dependencies(${tool} ${EQ_PLUGINS})
   endif()

@@ -6,8 +6,10 @@ include(GoogleTest)
 
 file(GLOB EQ_UNIT_SOURCES CONFIGURE_DEPENDS unit/*_test.cpp)
 add_executable(eq_unit_tests ${EQ_UNIT_SOURCES} unit/test_support.cpp)
-# imgcodecs is linked into the tests only, as an independent oracle for our own codecs.
-target_link_libraries(eq_unit_tests PRIVATE eqlib eq_warnings GTest::gtest_main opencv_imgcodecs)
+# imgcodecs and imgproc are linked into the tests only: imgcodecs as an independent oracle for
+# our own codecs, imgproc for the oracles that resize or draw (and for eqlib's contact sheets).
+target_link_libraries(eq_unit_tests PRIVATE eqlib eq_warnings GTest::gtest_main opencv_imgproc
+                      opencv_imgcodecs)
 target_include_directories(eq_unit_tests PRIVATE unit)
 if(EQ_PCH)
   target_precompile_headers(eq_unit_tests PRIVATE ${EQ_PCH_HEADERS} <gtest/gtest.h>)

@@ -5,6 +5,7 @@
 
 #include "eq/cli.hpp"
 #include "eq/error.hpp"
+#include "eq/imgproc.hpp"
 
 namespace eq {
 namespace {
@@ -121,11 +122,9 @@ cv::Mat warp_image(const cv::Mat& image, const Affine2& map, cv::Size size,
   check_actable(image);
   if (is_grid_permutation(map))
     return permute_grid(image, map, size, fill);
-  cv::Mat out;
   const int flags = interpolation == Interpolation::nearest ? cv::INTER_NEAREST : cv::INTER_LINEAR;
-  cv::warpAffine(image, out, cv::Mat(map.to_cv()), size, flags, cv::BORDER_CONSTANT,
-                 cv::Scalar::all(fill));
-  return out;
+  return eq::warp_affine(image, map.to_cv(), size, flags, fill,
+                         "turn an image by an angle off the pixel grid");
 }
 
 void apply_disk_mask(cv::Mat& image, double fill) {

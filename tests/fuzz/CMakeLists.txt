@@ -16,7 +16,7 @@ set(EQ_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefi
 set(eq ${CMAKE_SOURCE_DIR}/lib/eq)
 file(GLOB EQ_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${eq}/io/*.cpp ${eq}/action/*.cpp)
 list(APPEND EQ_FUZZ_LIB_SOURCES ${eq}/error.cpp ${eq}/cli.cpp ${eq}/group.cpp ${eq}/transform.cpp
-     ${eq}/canvas.cpp ${eq}/orbit.cpp ${eq}/translation.cpp ${eq}/record.cpp ${eq}/jsonl.cpp
+     ${eq}/canvas.cpp ${eq}/orbit.cpp ${eq}/imgproc.cpp ${eq}/translation.cpp ${eq}/record.cpp ${eq}/jsonl.cpp
      ${eq}/memory.cpp
      ${eq}/json_limits.cpp)
 add_library(eq_fuzz_lib STATIC ${EQ_FUZZ_LIB_SOURCES})

@@ -9,6 +9,7 @@
 
 #include "eq/cli.hpp"
 #include "eq/error.hpp"
+#include "eq/imgproc.hpp"
 #include "eq/json_limits.hpp"
 
 namespace eq {
@@ -289,19 +290,19 @@ void onnx_preprocess(const cv::Mat& image, const OnnxPreprocessing& pre, float* 
   if (samples.channels() == 2) {
     cv::extractChannel(samples, samples, 0);
   } else if (samples.channels() == 4) {
-    cv::cvtColor(samples, samples, cv::COLOR_RGBA2RGB);
+    eq::cvt_color(samples, samples, cv::COLOR_RGBA2RGB);
   }
   if (pre.channels == OnnxChannels::grey && samples.channels() == 3) {
-    cv::cvtColor(samples, samples, cv::COLOR_RGB2GRAY);
+    eq::cvt_color(samples, samples, cv::COLOR_RGB2GRAY);
   } else if (pre.channels != OnnxChannels::grey && samples.channels() == 1) {
-    cv::cvtColor(samples, samples, cv::COLOR_GRAY2RGB);
+    eq::cvt_color(samples, samples, cv::COLOR_GRAY2RGB);
   }
   if (pre.channels == OnnxChannels::bgr) {
-    cv::cvtColor(samples, samples, cv::COLOR_RGB2BGR);
+    eq::cvt_color(samples, samples, cv::COLOR_RGB2BGR);
   }
   const cv::Size size = onnx_input_size(pre, samples.size());
   if (size != samples.size()) {
-    cv::resize(samples, samples, size, 0, 0, pre.resize);
+    eq::resize(samples, samples, size, pre.resize);
   }
   const int channels = pre.input_channels();
   std::vector<cv::Mat> planes(static_cast<std::size_t>(channels));
