@@ -9,7 +9,7 @@ namespace {
 // The record-only options, by the name CLI11 counts them under.
 const std::vector<std::string> kRecordOnly = {"--image-field", "--root",      "--keep-going",
                                               "--out-dir",     "--overwrite", "--resume",
-                                              "--schema",      "--field"};
+                                              "--fsync",       "--schema",    "--field"};
 
 }  // namespace
 
@@ -33,6 +33,9 @@ void BatchOptions::add_output_to(CLI::App& app) {
       ->type_name("DIR");
   app.add_flag("--overwrite", overwrite, "replace existing output files");
   app.add_flag("--resume", resume, "skip records whose outputs a previous run finished");
+  app.add_flag("--fsync", fsync,
+               "flush each output file to disk before renaming it into place (survives a "
+               "power failure; slower)");
   app.add_option("-s,--schema,--action-schema", schema,
                  "bring the record's action into the canonical frame (schema file or inline "
                  "JSON, pointers into the record)")

@@ -12,6 +12,7 @@
 //   -O, --out-dir DIR        write the canonical images under DIR, same relative names
 //       --overwrite          replace existing output files
 //       --resume             skip records whose outputs a previous run finished
+//       --fsync              flush each output file to disk before renaming it into place
 //   -s, --schema SCHEMA      bring the record's action into the canonical frame
 //   -f, --field SPEC         the same as a field shorthand (repeatable)
 
@@ -32,12 +33,13 @@ struct BatchOptions {
   std::string out_dir;
   bool overwrite = false;
   bool resume = false;
+  bool fsync = false;
   std::string schema;
   std::vector<std::string> fields;
 
   // Adds -j, --records, --image-field, --root, --keep-going and --total.
   void add_to(CLI::App& app);
-  // Adds -O, --overwrite, --resume, -s and -f.
+  // Adds -O, --overwrite, --resume, --fsync, -s and -f.
   void add_output_to(CLI::App& app);
   // Throws eq::UsageError for record options given without --records, and for a bad -j or
   // --total. `tool_options` lists options of the tool itself that make no sense with records

@@ -160,7 +160,7 @@ class RecordCanonicalizer {
         m_limits(o.output.limits()),
         m_fields(parse_image_fields(o.batch.image_fields)),
         m_root(record_root(o.batch.root, o.input)),
-        m_folder(o.batch.out_dir, o.batch.overwrite) {
+        m_folder(o.batch.out_dir, o.batch.overwrite, o.batch.fsync) {
     if (!o.batch.schema.empty())
       m_schema = action::Schema::from_argument(o.batch.schema);
     m_schema.append(action::Schema::from_shorthands(o.batch.fields));

@@ -34,8 +34,8 @@ std::string failure(const std::string& action, const std::string& path) {
 
 }  // namespace
 
-AtomicFile::AtomicFile(const std::string& path, bool overwrite)
-    : m_path(path), m_overwrite(overwrite) {
+AtomicFile::AtomicFile(const std::string& path, bool overwrite, bool sync)
+    : m_path(path), m_overwrite(overwrite), m_sync(sync) {
   struct stat target;
   const bool exists = ::stat(path.c_str(), &target) == 0;
   if (exists && !overwrite) {
@@ -51,7 +51,9 @@ AtomicFile::AtomicFile(const std::string& path, bool overwrite)
   if (m_fd < 0) {
     throw Error(failure("creating a temporary file for", path));
   }
-  const mode_t mode = exists ? (target.st_mode & 07777) : (0666 & ~current_umask());
+  // Read once: a batch commits thousands of files, and nothing here changes the umask.
+  static const mode_t umask = current_umask();
+  const mode_t mode = exists ? (target.st_mode & 07777) : (0666 & ~umask);
   ::fchmod(m_fd, mode);
 }
 
@@ -84,7 +86,7 @@ void AtomicFile::commit() {
   if (m_fd < 0) {
     throw Error(quote(m_path) + " was committed already");
   }
-  if (::fsync(m_fd) != 0) {
+  if (m_sync && ::fsync(m_fd) != 0) {
     throw Error(failure("writing", m_path));
   }
   const int fd = m_fd;

@@ -28,8 +28,8 @@ std::vector<std::string> split(const std::string& name) {
 
 }  // namespace
 
-OutputFolder::OutputFolder(std::string dir, bool overwrite)
-    : m_dir(std::move(dir)), m_overwrite(overwrite) {
+OutputFolder::OutputFolder(std::string dir, bool overwrite, bool sync)
+    : m_dir(std::move(dir)), m_overwrite(overwrite), m_sync(sync) {
   struct stat info;
   if (m_dir.empty() || ::stat(m_dir.c_str(), &info) != 0 || !S_ISDIR(info.st_mode)) {
     throw Error("the output folder " + quote(m_dir) + " does not exist");
@@ -103,7 +103,7 @@ std::string OutputFolder::prepare(const std::string& name, bool allow_overwrite)
 void OutputFolder::write(const std::string& name, std::string_view bytes,
                          bool allow_overwrite) const {
   const bool overwrite = m_overwrite || allow_overwrite;
-  AtomicFile file(prepare(name, allow_overwrite), overwrite);
+  AtomicFile file(prepare(name, allow_overwrite), overwrite, m_sync);
   file.write(bytes);
   file.commit();
 }

@@ -7,7 +7,8 @@
 // and a path through a symbolic link inside DIR (a folder or the file itself); DIR itself may
 // be a link. Missing folders inside DIR are created. An existing file is refused unless the
 // folder allows overwriting. Files are written whole or not at all (AtomicFile), so a file
-// that exists under its name is complete. Safe to use from several threads at once.
+// that exists under its name is complete (after a power failure, only when written with sync). Safe
+// to use from several threads at once.
 //
 // Limitation: the checks run before the write, so a symbolic link that another process puts
 // in place between the check and the rename is not caught.
@@ -19,8 +20,9 @@ namespace eq::io {
 
 class OutputFolder {
  public:
-  // Throws eq::Error naming `dir` unless it is an existing folder.
-  OutputFolder(std::string dir, bool overwrite);
+  // Throws eq::Error naming `dir` unless it is an existing folder. With `sync` every file is
+  // flushed to disk before it is renamed into place (AtomicFile's `sync`).
+  OutputFolder(std::string dir, bool overwrite, bool sync = false);
 
   // The checked path DIR/NAME, its folders created. Throws eq::Error naming `name` when it is
   // refused (see above), or when it exists and overwriting is off ("... exists already; not
@@ -40,6 +42,7 @@ class OutputFolder {
 
   std::string m_dir;
   bool m_overwrite;
+  bool m_sync;
 };
 
 }  // namespace eq::io
