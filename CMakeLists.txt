@@ -30,6 +30,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)
+# libdeflate compresses eq-tools' default PNG encoding (lib/eq/io/png.cpp); no CMake package in
+# Debian 12's 1.14, so by pkg-config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 find_package(Threads REQUIRED)
 
 add_library(eq_warnings INTERFACE)
@@ -57,7 +61,7 @@ target_compile_definitions(eqlib PRIVATE
   EQ_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/${EQ_PLUGIN_DIR}")
 target_link_libraries(eqlib
   PUBLIC opencv_core Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
-  PRIVATE eq_warnings PNG::PNG JPEG::JPEG Threads::Threads ${CMAKE_DL_LIBS})
+  PRIVATE eq_warnings PNG::PNG JPEG::JPEG PkgConfig::LIBDEFLATE Threads::Threads ${CMAKE_DL_LIBS})
 # Third-party headers only: our own headers stay out, so a missing include still fails to build
 # with EQ_PCH=OFF (which the sanitizer build uses).
 set(EQ_PCH_HEADERS <opencv2/core.hpp> <opencv2/imgproc.hpp> <nlohmann/json.hpp> <Eigen/Dense>

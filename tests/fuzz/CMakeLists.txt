@@ -28,7 +28,7 @@ target_compile_definitions(eq_fuzz_lib PRIVATE
 target_compile_options(eq_fuzz_lib PRIVATE -fsanitize=fuzzer-no-link ${EQ_FUZZ_SANITIZERS})
 target_link_libraries(eq_fuzz_lib
   PUBLIC opencv_core opencv_imgproc Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
-  PRIVATE eq_warnings PNG::PNG JPEG::JPEG Threads::Threads ${CMAKE_DL_LIBS})
+  PRIVATE eq_warnings PNG::PNG JPEG::JPEG PkgConfig::LIBDEFLATE Threads::Threads ${CMAKE_DL_LIBS})
 if(EQ_PCH)
   target_precompile_headers(eq_fuzz_lib PRIVATE ${EQ_PCH_HEADERS})
 endif()

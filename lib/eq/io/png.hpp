@@ -1,5 +1,5 @@
 #pragma once
-// PNG from and to memory, through libpng.
+// PNG from and to memory, through libpng (and libdeflate for the default encoding).
 //
 // Decoding gives the file's channels in the file's order: gray, gray+alpha, RGB or RGBA, 8- or
 // 16-bit (16-bit samples in host byte order). Palettes become RGB, bit depths below 8 are scaled
@@ -9,13 +9,15 @@
 // Interlaced images are de-interlaced. CRC errors and corrupt compressed data are errors.
 //
 // Encoding writes gray, gray+alpha, RGB or RGBA at 8 or 16 bits, not interlaced, no ancillary
-// chunks. `level` 1 (the default of WriteOptions) is OpenCV's default setting: the Sub filter on
-// every row and zlib's Z_RLE strategy (for which zlib's level hardly matters). On 224x224 crops
-// of the sample photos it encodes 4.5 times as fast as zlib level 1 with adaptive filters and
-// the default strategy (what OpenCV does for an explicit level 1), for files 0.4 % larger; the
-// Paeth filter or adaptive filters with Z_RLE save 4-5 % at 1.3-1.7 times the time. Level 0
-// stores the pixels uncompressed; levels 2 to 9 use that zlib level with adaptive filters and the
-// default strategy (a little smaller, many times slower).
+// chunks. `level` 1 (the default of WriteOptions) is OpenCV's default setting, the Sub filter on
+// every row, compressed by libdeflate at its level 1 instead of zlib's Z_RLE strategy: on
+// 224x224 crops of the sample photos the compression takes 1.1 ms instead of 2.0 ms, for files
+// of the same size (0.1 % smaller). It is written without libpng, whose per-row filtering cost
+// as much again. (Zlib level 1 with adaptive filters, what OpenCV does for an explicit level 1,
+// was 4.5 times slower than Z_RLE for files 0.4 % smaller; the Paeth filter or adaptive
+// filters save 4-5 % at 1.3-1.7 times the time.) Level 0 stores the pixels uncompressed;
+// levels 2 to 9 use that zlib level through libpng with adaptive filters and the default
+// strategy (a little smaller, many times slower).
 
 #include <opencv2/core.hpp>
 #include <string>
