@@ -8,6 +8,7 @@
 #include <bit>
 #include <csetjmp>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <new>
@@ -143,7 +144,11 @@ bool write_png(png_structp png, png_infop info, const PngSettings* s, png_bytepp
   }
   png_set_IHDR(png, info, s->width, s->height, s->bit_depth, s->color_type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  if (s->level == 0) {
+  if (s->level == 1) {  // the fast setting, for images too large for encode_png_fast
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    png_set_compression_level(png, Z_BEST_SPEED);
+    png_set_compression_strategy(png, Z_RLE);
+  } else if (s->level == 0) {
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
     png_set_compression_level(png, Z_NO_COMPRESSION);
   } else {
@@ -208,10 +213,11 @@ class WriteGuard {
   throw Error(what + " is not a valid PNG: " + context.message);
 }
 
-// Level 1, without libpng: every row gets the Sub filter (each byte minus the byte one pixel to
-// its left), the rows are compressed in one call by libdeflate at its level 1, and the chunks
-// IHDR, IDAT, IEND are written around them. On a 224x224 RGB photo libdeflate takes 1.1 ms
-// where zlib's Z_RLE took 2.0 ms, for the same size, and libpng's per-row filtering is gone.
+// Level 1, without libpng (for images whose filtered rows fit kFastMaxBytes): every row gets the
+// Sub filter (each byte minus the byte one pixel to its left), the rows are compressed in one call
+// by libdeflate at its level 1, and the chunks IHDR, IDAT, IEND are written around them. On a
+// 224x224 RGB photo libdeflate takes 1.1 ms where zlib's Z_RLE took 2.0 ms, for the same size, and
+// libpng's per-row filtering is gone.
 struct CompressorFree {
   void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
 };
@@ -271,6 +277,16 @@ std::vector<unsigned char> sub_filtered(const cv::Mat& image) {
   return filtered;
 }
 
+// The filtered rows of images up to this size are compressed in one piece; the result, at most
+// a little larger, then fits the 2^31 - 1 bytes of one IDAT chunk.
+constexpr std::size_t kFastMaxBytes = std::size_t{1} << 30;
+
+bool fits_encode_png_fast(const cv::Mat& image) {
+  return (image.elemSize() * static_cast<std::size_t>(image.cols) + 1) *
+             static_cast<std::size_t>(image.rows) <=
+         kFastMaxBytes;
+}
+
 void encode_png_fast(const cv::Mat& image, int bit_depth, int color_type, std::string& out) {
   static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   const std::vector<unsigned char> filtered = sub_filtered(image);
@@ -299,6 +315,172 @@ void encode_png_fast(const cv::Mat& image, int bit_depth, int color_type, std::s
   out.resize(iend_at + 12);
 }
 
+// The common PNG without libpng: 8- or 16-bit gray, gray+alpha, RGB or RGBA, not interlaced,
+// no palette and no tRNS chunk. The IDAT data is inflated by libdeflate in one call (2-3 times
+// as fast as zlib's inflate here) and unfiltered in place. Every chunk's CRC, the zlib stream's
+// Adler-32, its exact length and the IEND chunk are checked. Anything else, or any damage, makes
+// it return false, and decode_png then reads the file with libpng, which decodes it or reports
+// what is wrong exactly as before; so this path changes the speed, never the outcome.
+struct DecompressorFree {
+  void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+};
+
+libdeflate_decompressor& fast_decompressor() {
+  thread_local std::unique_ptr<libdeflate_decompressor, DecompressorFree> decompressor(
+      libdeflate_alloc_decompressor());
+  if (!decompressor) {
+    throw std::bad_alloc();
+  }
+  return *decompressor;
+}
+
+// The Paeth predictor of a (left), b (up) and c (up-left), with p - a, p - b and p - c of the
+// PNG specification written out (p = a + b - c), so that it compiles to conditional moves.
+unsigned char paeth(int a, int b, int c) {
+  const int pa = std::abs(b - c);
+  const int pb = std::abs(a - c);
+  const int pc = std::abs(a + b - 2 * c);
+  const int ab = pa <= pb ? a : b;
+  return static_cast<unsigned char>(std::min(pa, pb) <= pc ? ab : c);
+}
+
+// Undoes the filter of each of `rows` rows of `stride` bytes (each after its filter byte) in
+// place. False for an unknown filter type.
+bool unfilter(unsigned char* data, std::size_t stride, std::size_t rows, std::size_t pixel) {
+  const std::vector<unsigned char> zeros(stride, 0);
+  const unsigned char* up = zeros.data();
+  for (std::size_t y = 0; y < rows; ++y) {
+    unsigned char* row = data + y * (stride + 1) + 1;
+    const std::size_t left = std::min(pixel, stride);
+    switch (row[-1]) {
+      case 0:
+        break;
+      case 1:
+        for (std::size_t i = pixel; i < stride; ++i)
+          row[i] = static_cast<unsigned char>(row[i] + row[i - pixel]);
+        break;
+      case 2:
+        for (std::size_t i = 0; i < stride; ++i)
+          row[i] = static_cast<unsigned char>(row[i] + up[i]);
+        break;
+      case 3:
+        for (std::size_t i = 0; i < left; ++i)
+          row[i] = static_cast<unsigned char>(row[i] + (up[i] >> 1));
+        for (std::size_t i = pixel; i < stride; ++i)
+          row[i] = static_cast<unsigned char>(row[i] + ((row[i - pixel] + up[i]) >> 1));
+        break;
+      case 4:
+        for (std::size_t i = 0; i < left; ++i)
+          row[i] = static_cast<unsigned char>(row[i] + up[i]);
+        for (std::size_t i = pixel; i < stride; ++i)
+          row[i] = static_cast<unsigned char>(row[i] + paeth(row[i - pixel], up[i], up[i - pixel]));
+        break;
+      default:
+        return false;
+    }
+    up = row;
+  }
+  return true;
+}
+
+bool decode_png_fast(ByteSpan bytes, cv::Mat& out) {
+  const unsigned char* p = bytes.data();
+  const std::size_t size = bytes.size();
+  std::size_t at = kSignatureBytes;
+  // IHDR: width, height, bit depth, colour type, compression, filter, interlace.
+  if (size < at + 25 || load_be32(p + at) != 13 || std::memcmp(p + at + 4, "IHDR", 4) != 0 ||
+      libdeflate_crc32(0, p + at + 4, 17) != load_be32(p + at + 21)) {
+    return false;
+  }
+  const unsigned char* ihdr = p + at + 8;
+  const std::uint32_t width = load_be32(ihdr);
+  const std::uint32_t height = load_be32(ihdr + 4);
+  const int bit_depth = ihdr[8];
+  const int color_type = ihdr[9];
+  static constexpr int kChannels[] = {1, 0, 3, 0, 2, 0, 4};  // by colour type; 0: not here
+  if (width == 0 || height == 0 || width > PNG_UINT_31_MAX || height > PNG_UINT_31_MAX ||
+      (bit_depth != 8 && bit_depth != 16) || color_type > 6 || kChannels[color_type] == 0 ||
+      ihdr[10] != 0 || ihdr[11] != 0 || ihdr[12] != 0) {
+    return false;
+  }
+  at += 25;
+  // The chunks up to IEND: IDATs in one run, ancillary chunks skipped, anything else refused.
+  std::vector<ByteSpan> idat;
+  bool idat_done = false;
+  bool ended = false;
+  while (!ended) {
+    if (size - at < 12) {
+      return false;
+    }
+    const std::uint32_t length = load_be32(p + at);
+    if (length > PNG_UINT_31_MAX || size - at - 12 < length ||
+        libdeflate_crc32(0, p + at + 4, length + 4) != load_be32(p + at + 8 + length)) {
+      return false;
+    }
+    const unsigned char* type = p + at + 4;
+    const bool is_idat = std::memcmp(type, "IDAT", 4) == 0;
+    if (is_idat) {
+      if (idat_done) {
+        return false;
+      }
+      idat.emplace_back(p + at + 8, length);
+    } else {
+      idat_done = !idat.empty();
+      ended = std::memcmp(type, "IEND", 4) == 0;
+      const bool critical = (type[0] & 0x20) == 0;
+      // libpng refuses chunk names that are not letters, and ancillary chunks of more than
+      // 8,000,000 bytes (its default chunk limit); they go to libpng too.
+      const bool letters = std::all_of(type, type + 4, [](unsigned char c) {
+        return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z');
+      });
+      if (!letters || length > 8000000 || std::memcmp(type, "tRNS", 4) == 0 ||
+          (critical && !ended)) {
+        return false;
+      }
+    }
+    at += 12 + std::size_t{length};
+  }
+  if (idat.empty()) {
+    return false;
+  }
+  std::vector<unsigned char> joined;
+  ByteSpan compressed = idat.front();
+  if (idat.size() > 1) {
+    for (const ByteSpan& piece : idat) {
+      joined.insert(joined.end(), piece.begin(), piece.end());
+    }
+    compressed = ByteSpan(joined.data(), joined.size());
+  }
+  const int channels = kChannels[color_type];
+  const std::size_t pixel = static_cast<std::size_t>(channels * bit_depth / 8);
+  const std::size_t stride = pixel * width;
+  std::vector<unsigned char> filtered((stride + 1) * height);
+  std::size_t consumed = 0;
+  if (libdeflate_zlib_decompress_ex(&fast_decompressor(), compressed.data(), compressed.size(),
+                                    filtered.data(), filtered.size(), &consumed,
+                                    nullptr) != LIBDEFLATE_SUCCESS ||
+      consumed != compressed.size() || !unfilter(filtered.data(), stride, height, pixel)) {
+    return false;
+  }
+  const int depth = bit_depth == 16 ? CV_16U : CV_8U;
+  prepare_image(out, static_cast<int>(height), static_cast<int>(width),
+                CV_MAKETYPE(depth, channels));
+  const bool swap = bit_depth == 16 && std::endian::native == std::endian::little;
+  for (std::size_t y = 0; y < height; ++y) {
+    const unsigned char* row = filtered.data() + y * (stride + 1) + 1;
+    unsigned char* to = out.ptr(static_cast<int>(y));
+    if (!swap) {
+      std::memcpy(to, row, stride);
+      continue;
+    }
+    for (std::size_t i = 0; i < stride; i += 2) {
+      to[i] = row[i + 1];
+      to[i + 1] = row[i];
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 void decode_png(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::string& what) {
@@ -308,6 +490,9 @@ void decode_png(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::s
   // The IHDR chunk is first: check the size it announces before libpng allocates anything.
   if (bytes.size() >= 24 && std::memcmp(bytes.data() + 12, "IHDR", 4) == 0) {
     check_pixel_limit(load_be32(bytes.data() + 16), load_be32(bytes.data() + 20), limits, what);
+  }
+  if (decode_png_fast(bytes, out)) {
+    return;
   }
   PngContext context;
   context.data = bytes.data();
@@ -328,7 +513,8 @@ void decode_png(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::s
   for (png_uint_32 y = 0; y < shape.height; ++y) {
     rows[y] = out.ptr(static_cast<int>(y));
   }
-  if (!read_pixels(guard.png(), rows.data())) {
+  // A benign warning about the pixel data (see on_warning) is damage too.
+  if (!read_pixels(guard.png(), rows.data()) || context.damaged) {
     fail(context, what);
   }
 }
@@ -340,7 +526,7 @@ void encode_png(const cv::Mat& image, int level, std::string& out) {
   const PngSettings settings{static_cast<png_uint_32>(image.cols),
                              static_cast<png_uint_32>(image.rows), image.depth() == CV_16U ? 16 : 8,
                              kColorTypes[image.channels() - 1], std::clamp(level, 0, 9)};
-  if (settings.level == 1) {
+  if (settings.level == 1 && fits_encode_png_fast(image)) {
     encode_png_fast(image, settings.bit_depth, settings.color_type, out);
     return;
   }

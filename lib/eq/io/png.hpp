@@ -1,12 +1,17 @@
 #pragma once
-// PNG from and to memory, through libpng (and libdeflate for the default encoding).
+// PNG from and to memory, through libpng and libdeflate.
 //
 // Decoding gives the file's channels in the file's order: gray, gray+alpha, RGB or RGBA, 8- or
 // 16-bit (16-bit samples in host byte order). Palettes become RGB, bit depths below 8 are scaled
 // to 8 bits, and a tRNS chunk becomes an alpha channel (so a palette with transparency gives
 // RGBA, like OpenCV; a gray or RGB image with tRNS gains alpha too, which OpenCV drops for
 // gray). Gamma, colour-space and text chunks are ignored: the samples are returned as stored.
-// Interlaced images are de-interlaced. CRC errors and corrupt compressed data are errors.
+// Interlaced images are de-interlaced. CRC errors and corrupt compressed data are errors, and
+// so is data after the end of the compressed stream. The common case (8- or 16-bit gray,
+// gray+alpha, RGB or RGBA, not interlaced, no palette, no tRNS) is inflated by libdeflate and
+// unfiltered here (on a 224x224 photo with Paeth rows, 7.8 M instructions where libpng took
+// 10.0 M; Paeth unfiltering is most of it); every other file, and any
+// damaged one, is read by libpng, so the outcome is the same either way.
 //
 // Encoding writes gray, gray+alpha, RGB or RGBA at 8 or 16 bits, not interlaced, no ancillary
 // chunks. `level` 1 (the default of WriteOptions) is OpenCV's default setting, the Sub filter on
