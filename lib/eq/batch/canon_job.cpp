@@ -45,7 +45,8 @@ std::vector<std::unique_ptr<Scorer>> make_scorers(const ScorerOptions& scoring, 
 // --- frame streams ---
 
 struct FrameTask {
-  io::Frame frame;
+  io::UndecodedFrame input;  // a PNG frame is decoded by the worker
+  int number = 0;
   std::optional<TransformRecord> applied;     // --apply
   std::optional<std::vector<double>> scores;  // --scores
 };
@@ -77,25 +78,29 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
   Progress progress(true, o.batch.total > 0 ? std::optional<long>(o.batch.total) : std::nullopt);
 
   const std::function<std::optional<FrameTask>()> next = [&]() -> std::optional<FrameTask> {
-    auto frame = reader.next();
+    auto frame = reader.next_undecoded();
     if (!frame)
       return std::nullopt;
     const int number = reader.frames_read();
     FrameTask task;
     // The reader reuses its image's memory once nobody holds it; a task in flight holds it.
-    task.frame = std::move(*frame);
+    task.input = std::move(*frame);
+    task.number = number;
     if (applied) {
       auto doc = applied->next();
       if (!doc)
         throw Error("the records of --apply end before frame " + std::to_string(number));
       task.applied = record_from_json(*doc);
-      check_fits(*task.applied, task.frame.image.size(), "frame " + std::to_string(number));
     } else if (external) {
       task.scores = external->next(spec.group, number);
     }
     return task;
   };
   const std::function<CanonicalFrame(FrameTask&, int)> work = [&](FrameTask& task, int worker) {
+    task.input.decode();
+    const io::Frame& frame = task.input.frame;
+    if (task.applied)
+      check_fits(*task.applied, frame.image.size(), "frame " + std::to_string(task.number));
     TransformRecord record;
     OrbitSpec frame_spec = spec;
     if (task.applied) {
@@ -109,8 +114,8 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
         frame_spec.disk_mask = spec.disk_mask;
     }
     // A recorded transform is applied as recorded, shift included; it is not found again.
-    const Orbit orbit = task.applied ? Orbit(task.frame.image, frame_spec, task.applied->shift)
-                                     : Orbit(task.frame.image, frame_spec);
+    const Orbit orbit = task.applied ? Orbit(frame.image, frame_spec, task.applied->shift)
+                                     : Orbit(frame.image, frame_spec);
     if (!task.applied) {
       Scorer* scorer = scorers.empty() ? nullptr : scorers[worker].get();
       const auto scores = task.scores ? *task.scores : scorer->score(orbit);
@@ -119,7 +124,7 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
     }
     const cv::Mat& canonical = orbit.element(record.element);
     CanonicalFrame result;
-    result.format = o.output.format_for(task.frame.format, canonical);
+    result.format = o.output.format_for(frame.format, canonical);
     io::encode(canonical, {result.format}, result.encoded);
     if (records)
       result.record_line = to_json(record).dump() + "\n";

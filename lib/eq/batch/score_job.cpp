@@ -20,7 +20,7 @@ namespace {
 
 struct FrameTask {
   int number = 0;
-  io::Frame frame;
+  io::UndecodedFrame input;  // a PNG frame is decoded by the worker
 };
 
 }  // namespace
@@ -85,13 +85,14 @@ int run_score(const ScoreOptions& o, std::FILE* out) {
   io::FrameReader reader(o.input, limits);
   Progress progress(true, total);
   const std::function<std::optional<FrameTask>()> next = [&]() -> std::optional<FrameTask> {
-    auto frame = reader.next();
+    auto frame = reader.next_undecoded();
     if (!frame)
       return std::nullopt;
     return FrameTask{reader.frames_read(), std::move(*frame)};
   };
   const std::function<std::string(FrameTask&, int)> work = [&](FrameTask& task, int worker) {
-    nlohmann::json line = to_json(transform_of(task.frame.image, worker));
+    task.input.decode();
+    nlohmann::json line = to_json(transform_of(task.input.frame.image, worker));
     line["frame"] = task.number;
     return line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   };

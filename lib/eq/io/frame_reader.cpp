@@ -134,7 +134,7 @@ void FrameReader::read_png_frame(const std::string& what) {
   }
 }
 
-std::optional<Frame> FrameReader::next() {
+std::optional<Format> FrameReader::peek_format() {
   if (m_whole_input_read) {
     return std::nullopt;
   }
@@ -144,12 +144,48 @@ std::optional<Frame> FrameReader::next() {
   if (m_input->want(1) == 0) {
     return std::nullopt;
   }
+  m_input->want(sizeof kPngSignature);
+  return sniff_format(ByteSpan(m_input->data(), m_input->available()));
+}
+
+std::optional<UndecodedFrame> FrameReader::next_undecoded() {
+  const std::optional<Format> format = peek_format();
+  if (format != Format::png) {
+    std::optional<Frame> frame = next();
+    if (!frame) {
+      return std::nullopt;
+    }
+    return UndecodedFrame{std::move(*frame), {}, frame_name(m_frames), m_limits};
+  }
+  const int number = m_frames + 1;
+  UndecodedFrame undecoded;
+  undecoded.what = frame_name(number);
+  undecoded.limits = m_limits;
+  m_after_netpbm = false;
+  read_png_frame(undecoded.what);
+  std::swap(undecoded.png, m_bytes);  // the task keeps the bytes; the reader starts a new buffer
+  ++m_frames;
+  return undecoded;
+}
+
+void UndecodedFrame::decode() {
+  if (png.size() == 0) {
+    return;
+  }
+  decode_png(png.span(), frame.image, limits, what);
+  png = ByteBuffer();
+}
+
+std::optional<Frame> FrameReader::next() {
+  const std::optional<Format> format = peek_format();
+  if (!format) {
+    return std::nullopt;
+  }
   const int number = m_frames + 1;
   const std::string what = frame_name(number);
-  m_input->want(sizeof kPngSignature);
   const ByteSpan head(m_input->data(), m_input->available());
   Frame frame;
-  frame.format = sniff_format(head);
+  frame.format = *format;
   m_after_netpbm = false;
   switch (frame.format) {
     case Format::png:

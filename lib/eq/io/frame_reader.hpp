@@ -27,6 +27,21 @@ namespace eq::io {
 
 Frame read_image_file(const std::string& path, const Limits& limits);
 
+// A frame whose decoding may happen on another thread than its reading (FrameReader::
+// next_undecoded): a PNG frame holds its encoded bytes until decode() is called; any other
+// frame comes decoded. This is how -j N decodes PNG streams on the workers while one thread
+// reads the stream, which decoding would otherwise hold up (half of a PNG frame's work).
+struct UndecodedFrame {
+  Frame frame;       // frame.image is empty while `png` holds bytes
+  ByteBuffer png;    // a PNG frame's encoded bytes, until decode()
+  std::string what;  // "frame 3 of 'x.png'", for messages
+  Limits limits;
+
+  // Decodes the PNG bytes into frame.image and releases them; does nothing for a frame that
+  // came decoded. Throws eq::Error naming the frame, as FrameReader::next() would have.
+  void decode();
+};
+
 class FrameReader {
  public:
   // Opens `path` ("-" = standard input); throws eq::Error when it cannot be opened.
@@ -38,6 +53,8 @@ class FrameReader {
   // The next frame, or nothing at a clean end of the stream. Throws eq::Error for a partial,
   // corrupt or too large frame, or when reading fails.
   std::optional<Frame> next();
+  // The same frame as next() would give, but a PNG frame undecoded (see UndecodedFrame).
+  std::optional<UndecodedFrame> next_undecoded();
   // True when nothing but whitespace after a netpbm frame is left (reads ahead if needed).
   bool at_end();
   // How many frames next() has returned.
@@ -50,6 +67,8 @@ class FrameReader {
 
   // "frame 3 of 'x.pam'"
   std::string frame_name(int number) const;
+  // The format of the next frame, or nothing at a clean end of the stream (reads ahead).
+  std::optional<Format> peek_format();
   void skip_netpbm_whitespace();
   void read_png_frame(const std::string& what);
 
