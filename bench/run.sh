@@ -7,7 +7,8 @@
 # digits (PNG, PAM) and a record stream of 320x160 RGB images with height maps, on 1 and 2
 # threads; the ONNX CNN scorer on Fashion-MNIST digits (examples/fashion-mnist/cnn.onnx, when
 # it is there) and on the 224x224 photo streams (a small seeded CNN that bench/make_cnn.py
-# writes into the work folder, when python3-torch is there); RSS at 100 and 100,000 frames.
+# writes into the work folder, when python3-torch is there); RSS at 100 and 100,000 frames; and
+# the 2-thread speed-up in alternating runs beside what 2 cores give (two 1-thread copies).
 # Columns: eq-canon; the floor (decode + encode alone, same reader and encoder: eq_floor, or
 # eq-canon -g C1 for records); bench/reference.py (numpy + OpenCV's Python module; for the
 # 224x224 CNN rows, "py=cv2.dnn" runs the same ONNX file with cv2.dnn and "py=torch" the same
@@ -78,17 +79,44 @@ for stream in photos224.png photos224.pam fashion.png fashion.pam; do
   done
 done
 
+# Each run writes into a new folder, as a dataset run does: a rename over an existing file makes
+# ext4 start writing the new file back at once (auto_da_alloc), which --overwrite reruns into
+# one folder would pay and a first run does not.
 rec="$work/rec"
 n=$(cat "$rec/records.jsonl.count")
 bytes=$(du -cb "$rec"/rgb/* "$rec"/depth/* | tail -n 1 | cut -f1)
-mkdir -p "$work/out"
-args=(--records --image-field /image --image-field /height,interp=nearest -f /action/pick=pixel_point --overwrite -O "$work/out")
-fl=$(median_seconds "'$canon' -g C1 ${args[*]} '$rec/records.jsonl'")
+args=(--records --image-field /image --image-field /height,interp=nearest -f /action/pick=pixel_point)
+fresh="-O \$(mktemp -d -p '$work')"
+fl=$(median_seconds "'$canon' -g C1 ${args[*]} $fresh '$rec/records.jsonl'")
 for j in 1 2; do
-  c=$(median_seconds "'$canon' -j $j ${args[*]} '$rec/records.jsonl'")
+  c=$(median_seconds "'$canon' -j $j ${args[*]} $fresh '$rec/records.jsonl'")
   p=$(median_seconds "'$py' '$here/reference.py' records '$rec/records.jsonl' '$rec' '$work/pyout' -j $j 2>/dev/null")
   row "320x160 RGB + height records ($n), -j $j" "$n" "$bytes" "$c" "$([ $j = 1 ] && echo "$fl")" "$p"
 done
+
+# 2 threads against 1 in alternating runs, next to what 2 cores give at the same moments (two
+# 1-thread copies of the job at once against one alone, the ceiling of any 2-thread speed-up).
+# The virtual CPUs of these machines do not keep one speed: one was seen at 60 % of the other
+# for minutes, and the same 1-thread job varied by 25 % within an hour; timing the two side by
+# side keeps that drift out of the ratio.
+scaling() {  # LABEL COMMAND_J1 COMMAND_J2
+  local i one two pair
+  for i in $(seq "$runs"); do
+    one=$(seconds_of "$2")
+    two=$(seconds_of "$3")
+    pair=$(seconds_of "$2 & $2; wait")
+    awk -v a="$one" -v b="$two" -v p="$pair" 'BEGIN {printf "%.4f %.4f\n", a / b, 2 * a / p}'
+  done >"$work/scaling"
+  printf '%-40s %s\n' "$1" "$(cut -d' ' -f1 "$work/scaling" | median | awk '{printf "%.2fx", $1}') (2 cores: $(cut -d' ' -f2 "$work/scaling" | median | awk '{printf "%.2fx", $1}'))"
+}
+echo "2 threads vs 1, alternating runs (in brackets: two 1-thread copies at once vs one):"
+scaling "320x160 RGB + height records ($n)" "'$canon' -j 1 ${args[*]} $fresh '$rec/records.jsonl'" \
+  "'$canon' -j 2 ${args[*]} $fresh '$rec/records.jsonl'"
+if [ -f "$work/photos224.png" ]; then
+  scaling "photos224.png ($(cat "$work/photos224.png.count"))" \
+    "'$canon' -j 1 -t '$work/t.jsonl' '$work/photos224.png'" \
+    "'$canon' -j 2 -t '$work/t2.jsonl' '$work/photos224.png'"
+fi
 
 model="$src/examples/fashion-mnist/cnn.onnx"
 if [ ! -f "$model" ] || [ ! -f "$work/fashion.pam" ]; then
