@@ -72,7 +72,12 @@ if command -v strace >/dev/null; then
   mkdir "$tmp/in" "$tmp/o1" "$tmp/o2"
   for i in 0 1 2; do cp "$tmp/photo.png" "$tmp/in/p$i.png"; done
   printf '{"image": "p%d.png"}\n' 0 1 2 > "$tmp/in/records.jsonl"
-  count() { strace -f -e trace=fsync,fdatasync "$@" 2>&1 >/dev/null | grep -c 'fsync(' || true; }
+  # LeakSanitizer cannot run under ptrace: under AddressSanitizer (make sanitize) it is off
+  # for these runs, the rest of the sanitizers stay on.
+  count() {
+    ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+      strace -f -e trace=fsync,fdatasync "$@" 2>&1 >/dev/null | grep -c 'fsync(' || true
+  }
   n=$(count eq-canon --records --resume -O "$tmp/o1" "$tmp/in/records.jsonl")
   [ "$n" -eq 0 ] || fail "eq-canon --records flushed $n files without --fsync"
   n=$(count eq-canon --records --resume --fsync -O "$tmp/o2" "$tmp/in/records.jsonl")
