@@ -83,7 +83,8 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
       return std::nullopt;
     const int number = reader.frames_read();
     FrameTask task;
-    // The reader reuses its image's memory once nobody holds it; a task in flight holds it.
+    // A task in flight holds its frame: a netpbm image (whose memory the reader reuses once
+    // nobody holds it) or a PNG frame's encoded bytes, which the worker decodes.
     task.input = std::move(*frame);
     task.number = number;
     if (applied) {
