@@ -14,6 +14,8 @@
 #                     or scikit-image's coffee.png when there is none
 #   pick_policy.py    $EQ_SOURCE_DIR/examples/policy/pick_policy.py (a non-equivariant policy
 #                     that reads an image on stdin and prints {"pick":[x,y],"angle":rad})
+#   stream_policy.py  $EQ_SOURCE_DIR/examples/closedloop/policy.py (the same policy, persistent:
+#                     one JSON line per frame of a stream on stdin); both are symbolic links
 #   top_light.py      $EQ_SOURCE_DIR/examples/scorers/top_light.py (an external scorer program)
 #   pick.schema.json  $EQ_SOURCE_DIR/examples/pick.schema.json, or an equivalent schema
 #                     (/pick pixel_point, /angle planar_angle) when the file is not there yet
@@ -49,8 +51,13 @@ for f in "$src"/examples/scenes/*.png; do
 done
 cp "${scene:-$data/coffee.png}" "$dir/scene.png"
 
+# Linked, not copied: the scripts import their neighbours (../closedloop/eqstream.py) through
+# their real paths.
 if [ -r "$src/examples/policy/pick_policy.py" ]; then
-  cp "$src/examples/policy/pick_policy.py" "$dir/pick_policy.py"
+  ln -s "$src/examples/policy/pick_policy.py" "$dir/pick_policy.py"
+fi
+if [ -r "$src/examples/closedloop/policy.py" ]; then
+  ln -s "$src/examples/closedloop/policy.py" "$dir/stream_policy.py"
 fi
 if [ -r "$src/examples/scorers/top_light.py" ]; then
   cp "$src/examples/scorers/top_light.py" "$dir/top_light.py"

@@ -14,7 +14,7 @@
 #
 # The commands run in order (later ones may use earlier ones' files) in one fresh temporary
 # folder that holds the fixtures of tests/man/fixtures.sh:
-#   photo.png camera.png coins.png height.pfm a.pam b.pam scene.png pick_policy.py
+#   photo.png camera.png coins.png height.pfm a.pam b.pam scene.png pick_policy.py stream_policy.py
 #   pick.schema.json
 # each as `bash -e -o pipefail -c COMMAND`, stdin from /dev/null, at most 300 s.
 #
