@@ -3,9 +3,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
-#include <iostream>
-#include <iterator>
 
 #include "eq/error.hpp"
 #include "eq/json_limits.hpp"
@@ -19,34 +16,49 @@ bool blank(const std::string& text) {
 
 }  // namespace
 
-DocumentReader::DocumentReader(const std::string& path, const std::string& what) {
-  const std::string prefix = what.empty() ? "" : what + " ";
-  if (path == "-") {
-    m_in = &std::cin;
-    m_name = prefix + (what.empty() ? "standard input" : "on standard input");
-  } else {
-    m_file = std::make_unique<std::ifstream>(path, std::ios::binary);
-    if (!*m_file) {
-      throw Error("cannot open " + prefix + quote(path) + ": " + std::strerror(errno));
-    }
-    m_in = m_file.get();
-    m_name = prefix + quote(path);
+namespace {
+
+std::unique_ptr<io::ByteInput> open_input(const std::string& path, const std::string& prefix,
+                                          bool wait_for_writer) {
+  try {
+    return io::ByteInput::open(path, wait_for_writer);
+  } catch (const Error& e) {
+    // "cannot open 'x': reason" becomes "cannot open the transform 'x': reason".
+    const std::string message = e.what();
+    const std::string opening = "cannot open ";
+    throw Error(message.rfind(opening, 0) == 0 ? opening + prefix + message.substr(opening.size())
+                                               : message);
   }
+}
+
+}  // namespace
+
+DocumentReader::DocumentReader(const std::string& path, const std::string& what,
+                               bool wait_for_writer)
+    : m_lines(open_input(path, what.empty() ? "" : what + " ", wait_for_writer)) {
+  const std::string prefix = what.empty() ? "" : what + " ";
+  m_name = path == "-" ? prefix + (what.empty() ? "standard input" : "on standard input")
+                       : prefix + quote(path);
 }
 
 DocumentReader::~DocumentReader() = default;
 
 std::optional<std::string> DocumentReader::next_line() {
   std::string text;
-  while (read_json_line(*m_in, text, m_name + " line " + std::to_string(m_line + 1),
-                        {kMaxJsonDepth, kMaxBytes})) {
-    ++m_line;
-    if (!blank(text)) {
-      return text;
+  try {
+    while (m_lines.next(text, kMaxBytes)) {
+      m_line = m_lines.line_number();
+      if (!blank(text)) {
+        return text;
+      }
     }
-  }
-  if (m_in->bad()) {
-    throw Error("reading " + m_name + " failed: " + std::strerror(errno));
+  } catch (const Error& e) {
+    // The reader names the input by its path; the messages name it as this reader does.
+    std::string message = e.what();
+    if (message.rfind(m_lines.name(), 0) == 0) {
+      message = m_name + message.substr(m_lines.name().size());
+    }
+    throw Error(message);
   }
   return std::nullopt;
 }
@@ -71,10 +83,12 @@ std::optional<Json> DocumentReader::next() {
     return first;
   }
   m_mode = Mode::document;
-  const std::string rest =
-      read_json_text(*m_in, m_name, {kMaxJsonDepth, kMaxBytes - std::min(kMaxBytes, text->size())});
-  if (text->size() + rest.size() > kMaxBytes) {
-    throw Error(m_name + " is longer than " + std::to_string(kMaxBytes) + " bytes");
+  std::string rest;
+  try {
+    rest = m_lines.rest(kMaxBytes - std::min(kMaxBytes, text->size()));
+  } catch (const Error&) {
+    throw Error(m_name + " is longer than the limit of " + std::to_string(kMaxBytes) +
+                " bytes of JSON");
   }
   // Blank lines in front keep the parser's line numbers those of the input.
   Json document = parse_document(

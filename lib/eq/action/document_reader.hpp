@@ -6,14 +6,16 @@
 // decides from the first non-blank line: if that line is a whole JSON document, the input is
 // read as JSON Lines, one line at a time, so a stream is handled as it arrives; otherwise the
 // rest of the input is read and parsed as one document. (These two readings agree: a whole
-// document followed by anything but white space is not one JSON document.)
+// document followed by anything but white space is not one JSON document.) Lines are read by
+// io::LineReader: no line past the one returned is waited for, so a policy's actions are mapped
+// as they arrive.
 
-#include <istream>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "eq/action/json.hpp"
+#include "eq/io/line_reader.hpp"
 
 namespace eq::action {
 
@@ -22,7 +24,8 @@ class DocumentReader {
   // Opens `path` ("-" = stdin). Messages name the input as "'path'" or "standard input", with
   // `what` in front when it is not empty ("the transform 'path'", "the transform on standard
   // input"). Throws eq::Error when the file cannot be opened.
-  DocumentReader(const std::string& path, const std::string& what);
+  // `wait_for_writer` as in io::ByteInput::open.
+  DocumentReader(const std::string& path, const std::string& what, bool wait_for_writer = true);
   ~DocumentReader();
   DocumentReader(const DocumentReader&) = delete;
   DocumentReader& operator=(const DocumentReader&) = delete;
@@ -35,6 +38,17 @@ class DocumentReader {
   std::string where() const;
   // The input's name in messages (see the constructor).
   const std::string& name() const { return m_name; }
+  // True when next() would return without waiting for input (io::LineReader::ready).
+  bool ready() { return m_mode == Mode::done || m_lines.ready(); }
+  // True once the input is known to be JSON Lines (after the first document).
+  bool is_lines() const { return m_mode == Mode::lines; }
+  // Reads the input as JSON Lines from the start (a first line that is not JSON is then an
+  // error, not the start of a document read to the end: a stream in a closed loop never
+  // ends). Call before the first next().
+  void expect_lines() {
+    if (m_mode == Mode::undecided)
+      m_mode = Mode::lines;
+  }
 
   static constexpr std::size_t kMaxBytes = 64u << 20;
 
@@ -43,8 +57,7 @@ class DocumentReader {
 
   std::optional<std::string> next_line();
 
-  std::istream* m_in;
-  std::unique_ptr<std::istream> m_file;
+  io::LineReader m_lines;
   std::string m_name;
   Mode m_mode = Mode::undecided;
   long m_line = 0;

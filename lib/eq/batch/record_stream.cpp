@@ -3,9 +3,6 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
-#include <memory>
 #include <opencv2/core.hpp>
 
 #include "eq/batch/ordered_pool.hpp"
@@ -13,11 +10,11 @@
 #include "eq/cli.hpp"
 #include "eq/error.hpp"
 #include "eq/exit_status.hpp"
+#include "eq/io/line_reader.hpp"
+#include "eq/json_limits.hpp"
 
 namespace eq::batch {
 namespace {
-
-constexpr std::size_t kMaxLineBytes = 64u << 20;
 
 struct Line {
   long number = 0;
@@ -48,33 +45,18 @@ std::string resolve_path(const std::string& root, const std::string& path) {
 }
 
 int run_records(const RecordRun& run, const RecordWork& work, std::FILE* out) {
-  std::istream* in = &std::cin;
-  std::unique_ptr<std::ifstream> file;
-  std::string name = "standard input";
-  if (run.input != "-") {
-    file = std::make_unique<std::ifstream>(run.input, std::ios::binary);
-    if (!*file)
-      throw Error("cannot open " + quote(run.input) + ": " + std::strerror(errno));
-    in = file.get();
-    name = quote(run.input);
-  }
+  io::LineReader lines(run.input);
+  const std::string& name = lines.name();
   Progress progress(run.progress, run.total);
-  long line_number = 0;
   long failures = 0;
 
   const std::function<std::optional<Line>()> next = [&]() -> std::optional<Line> {
     Line line;
-    while (std::getline(*in, line.text)) {
-      line.number = ++line_number;
-      if (line.text.size() > kMaxLineBytes) {
-        throw Error(name + " line " + std::to_string(line.number) + " is longer than " +
-                    std::to_string(kMaxLineBytes) + " bytes");
-      }
+    while (lines.next(line.text, kMaxJsonBytes)) {
+      line.number = lines.line_number();
       if (line.text.find_first_not_of(" \t\r") != std::string::npos)
         return line;
     }
-    if (in->bad())
-      throw Error("reading " + name + " failed: " + std::strerror(errno));
     return std::nullopt;
   };
   const std::function<Outcome(Line&, int)> process = [&](Line& line, int worker) {
@@ -110,8 +92,10 @@ int run_records(const RecordRun& run, const RecordWork& work, std::FILE* out) {
       throw Error(std::string("writing output failed: ") + std::strerror(errno));
     }
   };
+  if (run.threads > 1)
+    lines.allow_interrupt();
   run_in_order<Line, Outcome>(run.threads, 2 * static_cast<std::size_t>(run.threads), next, process,
-                              emit);
+                              emit, [&] { lines.interrupt(); });
   progress.finish();
   if (failures > 0) {
     warn(std::to_string(failures) + " bad record" + (failures == 1 ? "" : "s") +

@@ -1,6 +1,7 @@
 #include "eq/io/bytes.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -48,13 +49,16 @@ ByteInput::ByteInput(int fd, bool owns_fd, std::string name)
       m_name(std::move(name)),
       m_buffer(std::make_unique_for_overwrite<unsigned char[]>(kBufferBytes)) {}
 
-std::unique_ptr<ByteInput> ByteInput::open(const std::string& path) {
+std::unique_ptr<ByteInput> ByteInput::open(const std::string& path, bool wait_for_writer) {
   if (path == "-") {
     return std::make_unique<ByteInput>(STDIN_FILENO, false, "standard input");
   }
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | (wait_for_writer ? 0 : O_NONBLOCK));
   if (fd < 0) {
     throw Error("cannot open " + quote(path) + ": " + std::strerror(errno));
+  }
+  if (!wait_for_writer) {
+    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);  // reads wait again
   }
   return std::make_unique<ByteInput>(fd, true, quote(path));
 }
@@ -63,11 +67,45 @@ ByteInput::~ByteInput() {
   if (m_owns_fd) {
     ::close(m_fd);
   }
+  if (m_wake[0] >= 0) {
+    ::close(m_wake[0]);
+    ::close(m_wake[1]);
+  }
+}
+
+void ByteInput::allow_interrupt() {
+  if (m_wake[0] < 0 && ::pipe2(m_wake, O_CLOEXEC | O_NONBLOCK) != 0) {
+    throw Error(std::string("cannot make a pipe: ") + std::strerror(errno));
+  }
+}
+
+void ByteInput::interrupt() {
+  if (m_wake[1] >= 0) {
+    const char byte = 1;
+    [[maybe_unused]] const ssize_t ignored = ::write(m_wake[1], &byte, 1);
+  }
 }
 
 std::size_t ByteInput::read_some(unsigned char* target, std::size_t count) {
   if (m_at_end) {
     return 0;
+  }
+  if (m_wake[0] >= 0) {
+    // Wait for input or for interrupt(), whichever comes first.
+    pollfd waits[2] = {{m_fd, POLLIN, 0}, {m_wake[0], POLLIN, 0}};
+    for (;;) {
+      const int n = ::poll(waits, 2, -1);
+      if (n < 0 && errno == EINTR) {
+        continue;
+      }
+      if (n < 0) {
+        throw Error("waiting for " + m_name + " failed: " + std::strerror(errno));
+      }
+      if (waits[1].revents != 0) {
+        throw Error("reading " + m_name + " was stopped");
+      }
+      break;
+    }
   }
   for (;;) {
     const ssize_t n = ::read(m_fd, target, count);
@@ -118,6 +156,38 @@ std::size_t ByteInput::want(std::size_t count) {
   while (available() < count && refill()) {
   }
   return available();
+}
+
+bool ByteInput::ready() {
+  if (available() > 0 || m_at_end) {
+    return true;
+  }
+  pollfd descriptor{m_fd, POLLIN, 0};
+  for (;;) {
+    const int n = ::poll(&descriptor, 1, 0);
+    if (n >= 0) {
+      return n > 0;
+    }
+    if (errno != EINTR) {
+      throw Error("waiting for " + m_name + " failed: " + std::strerror(errno));
+    }
+  }
+}
+
+std::size_t ByteInput::read_ready() {
+  if (m_at_end) {
+    return 0;
+  }
+  if (m_end == m_capacity && m_begin == 0) {
+    return 0;  // the buffer is full: the caller has bytes to look at first
+  }
+  pollfd descriptor{m_fd, POLLIN, 0};
+  if (::poll(&descriptor, 1, 0) <= 0) {
+    return 0;
+  }
+  const std::size_t before = available();
+  refill();
+  return available() - before;
 }
 
 std::size_t ByteInput::read(unsigned char* target, std::size_t count) {

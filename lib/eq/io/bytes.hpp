@@ -6,6 +6,9 @@
 // frames allocates once. ByteInput reads a file descriptor through a buffer with read(2) and
 // never waits for more bytes than its caller asked for (read(2) hands over what is there), so a
 // filter in an interactive pipeline is never blocked waiting for a frame that is not yet sent.
+// Every read asks only for bytes the caller needs now: the bytes a read(2) returns beyond them
+// are those that were already there, so a reader never waits on input past the frame or line
+// it is reading (man eq(7), CLOSED LOOP).
 // MemorySource and ByteInput offer the same get/peek/read interface, so one netpbm parser
 // (netpbm.hpp) serves memory and streams. None of these is thread-safe.
 
@@ -61,7 +64,10 @@ class ByteInput {
   // Reads `fd`, closing it at the end when `owns_fd`. `name` is used in messages ("'x.png'").
   ByteInput(int fd, bool owns_fd, std::string name);
   // Opens `path` for reading, "-" meaning standard input; throws eq::Error naming the file.
-  static std::unique_ptr<ByteInput> open(const std::string& path);
+  // open(2) of a FIFO waits for its writer; with `wait_for_writer` false it does not, and a
+  // read before any writer has opened it is the end of the input (for a reader that reads
+  // only after the writer has written, as eq-uncanon reads eq-canon's records).
+  static std::unique_ptr<ByteInput> open(const std::string& path, bool wait_for_writer = true);
   ~ByteInput();
   ByteInput(const ByteInput&) = delete;
   ByteInput& operator=(const ByteInput&) = delete;
@@ -73,6 +79,21 @@ class ByteInput {
   std::size_t available() const { return m_end - m_begin; }
   // Reads until at least `count` bytes are buffered or the input ends; returns available().
   std::size_t want(std::size_t count);
+  // True when a read would not block: bytes are buffered, the input has ended, or poll(2) says
+  // the descriptor has bytes (or its writer has gone). Never reads, never waits.
+  bool ready();
+  // Reads what the descriptor holds now, without waiting (only when ready() says a read would
+  // not block); returns the number of bytes added, 0 when it would block or the input ended.
+  std::size_t read_ready();
+  // True once a read has returned the end of the input.
+  bool ended() const { return m_at_end; }
+  // Makes interrupt() work: from then on every wait for input also watches a pipe of its own
+  // (one poll(2) more per read). Call before other threads may call interrupt().
+  void allow_interrupt();
+  // Ends a wait for input, now or the next one, on any thread: the reading call throws
+  // eq::Error. For a reader that must stop when another thread has failed (a closed loop's
+  // next frame may never come). Does nothing unless allow_interrupt() was called.
+  void interrupt();
   void consume(std::size_t count) { m_begin += count; }
 
   int get() { return m_begin < m_end || refill() ? m_buffer[m_begin++] : -1; }
@@ -91,6 +112,7 @@ class ByteInput {
   std::size_t read_some(unsigned char* target, std::size_t count);
 
   int m_fd;
+  int m_wake[2] = {-1, -1};  // allow_interrupt's pipe
   bool m_owns_fd;
   bool m_at_end = false;
   std::string m_name;
