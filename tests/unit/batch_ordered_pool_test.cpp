@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -113,6 +114,96 @@ TEST(BatchOrderedPool, ANextErrorComesAfterTheTasksPulledBeforeIt) {
     const std::function<void(int&)> emit = [&](int& result) { emitted.push_back(result); };
     EXPECT_THROW((run_in_order<int, int>(threads, 4, next, work, emit)), eq::Error);
     EXPECT_EQ(emitted, tens(9)) << threads << " threads";
+  }
+}
+
+// A closed loop: task k+1 exists only once the result of task k has been emitted (a robot
+// sends the next observation when it has the action). The engine must emit each result while
+// `next` waits, whatever the window; a deadlock shows as a timeout in `next`.
+TEST(BatchOrderedPool, AClosedLoopGetsEachResultBeforeTheNextTaskExists) {
+  for (int threads : {1, 2, 4}) {
+    std::mutex mutex;
+    std::condition_variable emitted_one;
+    int emitted = 0;
+    int pulled = 0;
+    bool stalled = false;
+    const std::function<std::optional<int>()> next = [&]() -> std::optional<int> {
+      std::unique_lock lock(mutex);
+      if (pulled == 30)
+        return std::nullopt;
+      if (!emitted_one.wait_for(lock, std::chrono::seconds(5), [&] { return emitted == pulled; })) {
+        stalled = true;
+        return std::nullopt;
+      }
+      return pulled++;
+    };
+    const std::function<int(int&, int)> work = [](int& task, int) { return task * 10; };
+    std::vector<int> results;
+    const std::function<void(int&)> emit = [&](int& result) {
+      std::lock_guard lock(mutex);
+      results.push_back(result);
+      ++emitted;
+      emitted_one.notify_all();
+    };
+    run_in_order<int, int>(threads, 2 * static_cast<std::size_t>(threads), next, work, emit);
+    EXPECT_FALSE(stalled) << threads << " threads: a result waited for the next task";
+    EXPECT_EQ(results, tens(30)) << threads << " threads";
+  }
+}
+
+TEST(BatchOrderedPool, AnEmitErrorStopsTheRun) {
+  for (int threads : {1, 2, 4}) {
+    int pulled = 0;
+    const std::function<std::optional<int>()> next = [&]() -> std::optional<int> {
+      return pulled < 1000 ? std::optional<int>(pulled++) : std::nullopt;
+    };
+    const std::function<int(int&, int)> work = [](int& task, int) { return task; };
+    std::vector<int> emitted;
+    const std::function<void(int&)> emit = [&](int& result) {
+      if (result == 5)
+        throw eq::Error("output closed");
+      emitted.push_back(result);
+    };
+    EXPECT_THROW((run_in_order<int, int>(threads, 4, next, work, emit)), eq::Error);
+    EXPECT_EQ(emitted, std::vector<int>({0, 1, 2, 3, 4})) << threads << " threads";
+    EXPECT_LE(pulled, 5 + 4 + 1) << threads << " threads: the window bounds what was pulled";
+  }
+}
+
+// A failure on frame n while `next` waits for frame n + 1, which in a closed loop never comes
+// (the driver waits for this very answer): `interrupt` ends the wait and the run ends at once.
+TEST(BatchOrderedPool, AFailureInterruptsANextThatWaitsForInput) {
+  for (int threads : {2, 4}) {
+    std::mutex mutex;
+    std::condition_variable woken;
+    bool interrupted = false;
+    int pulled = 0;
+    const std::function<std::optional<int>()> next = [&]() -> std::optional<int> {
+      std::unique_lock lock(mutex);
+      if (pulled == 0)
+        return pulled++;
+      if (!woken.wait_for(lock, std::chrono::seconds(20), [&] { return interrupted; }))
+        return std::nullopt;  // not interrupted: the input "ended" 20 s later
+      throw eq::Error("reading was stopped");
+    };
+    const std::function<int(int&, int)> work = [](int&, int) -> int {
+      throw eq::Error("frame 1 is bad");
+    };
+    const std::function<void(int&)> emit = [](int&) {};
+    const std::function<void()> interrupt = [&] {
+      std::lock_guard lock(mutex);
+      interrupted = true;
+      woken.notify_all();
+    };
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      run_in_order<int, int>(threads, 4, next, work, emit, interrupt);
+      ADD_FAILURE() << "no error";
+    } catch (const eq::Error& e) {
+      EXPECT_STREQ(e.what(), "frame 1 is bad") << "the failure, not the interrupted read";
+    }
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+    EXPECT_TRUE(interrupted);
   }
 }
 
