@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
     while (auto frame = reader.next()) {
       const eq::io::Format format = eq::io::output_format(frame->format, frame->image);
       eq::io::encode(frame->image, {format}, encoded);
-      writer.write_encoded(encoded, format);
+      writer.write_encoded(encoded);
     }
     return 0;
   });

@@ -79,7 +79,7 @@ TEST(IoFrame, OutputFormatKeepsTheInputsWhenItCan) {
   EXPECT_EQ(output_format(Format::pnm, cv::Mat(2, 2, CV_8UC4)), Format::png);
   EXPECT_EQ(output_format(Format::pfm, cv::Mat(2, 2, CV_32FC3)), Format::pfm);
   EXPECT_EQ(output_format(Format::png, cv::Mat(2, 2, CV_32FC1)), Format::pfm);
-  // JPEG frames do not form a stream, and re-encoding would lose more: png instead.
+  // Re-encoding a JPEG would lose more: png instead.
   EXPECT_EQ(output_format(Format::jpeg, cv::Mat(2, 2, CV_8UC3)), Format::png);
   EXPECT_EQ(output_format(Format::other, cv::Mat(2, 2, CV_16UC1)), Format::png);
   EXPECT_EQ(output_format(Format::other, cv::Mat(2, 2, CV_32FC1)), Format::pfm);

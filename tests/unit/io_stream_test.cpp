@@ -121,24 +121,24 @@ TEST(IoStream, StreamsWrittenByOthersAreRead) {
   EXPECT_EQ(back[3].image.at<cv::Vec3b>(0, 0), cv::Vec3b(1, 2, 3));
 }
 
-TEST(IoStream, AJpegEndsTheStream) {
-  const cv::Mat first = random_image(4, 4, CV_8UC1, 1);
+TEST(IoStream, AWriterWritesJpegFramesAmongOthers) {
+  // JPEG frames are self-delimiting (the reader cuts at each end-of-image marker), so a
+  // writer takes any frame after one; io_closed_loop_test reads such streams.
   cv::Mat photo(16, 16, CV_8UC3, cv::Scalar(30, 120, 200));
-  const std::string path = iotest::temp_dir() + "/png-then-jpeg";
-  iotest::write_file(path, encode(first, {Format::png}) + encode(photo, {Format::jpeg}));
-  const auto back = read_all(path);
-  ASSERT_EQ(back.size(), 2u);
-  EXPECT_EQ(back[1].format, Format::jpeg);
-  EXPECT_LE(max_difference(back[1].image, photo), 3);
-  // A writer refuses a frame after a JPEG frame: the reader could not find it.
-  std::FILE* file = std::tmpfile();
+  const std::string path = iotest::temp_dir() + "/jpeg-then-png";
+  std::FILE* file = std::fopen(path.c_str(), "wb");
+  ASSERT_TRUE(file);
   FrameWriter writer(file);
   writer.write(photo, {Format::jpeg});
-  EXPECT_NE(error_of([&] {
-              writer.write(photo, {Format::png});
-            }).find("cannot write frame 2 to standard output after a JPEG frame"),
-            std::string::npos);
+  writer.write(photo, {Format::png});
+  writer.write(photo, {Format::jpeg});
+  EXPECT_EQ(writer.frames_written(), 3);
   std::fclose(file);
+  const auto back = read_all(path);
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_EQ(back[0].format, Format::jpeg);
+  EXPECT_EQ(max_difference(back[1].image, photo), 0);
+  EXPECT_LE(max_difference(back[2].image, photo), 3);
 }
 
 TEST(IoStream, AnEmptyInputHasNoFrames) {

@@ -52,7 +52,8 @@ void check_can_hold(Format format, const cv::Mat& image);
 
 // The format to write `image` in when the input came as `input`: the same format when it can
 // hold the image, else png (8/16-bit) or pfm (float). A jpeg or other input gives png (or pfm):
-// JPEG frames do not form a stream, and re-encoding would lose more. Throws eq::Error when no
+// re-encoding a JPEG would lose more, and other formats do not form a stream. Throws eq::Error
+// when no
 // format can hold the image.
 Format output_format(Format input, const cv::Mat& image);
 

@@ -134,6 +134,102 @@ void FrameReader::read_png_frame(const std::string& what) {
   }
 }
 
+void FrameReader::append_input(std::size_t count, const std::string& what, const char* inside) {
+  if (m_bytes.size() + count > m_limits.max_encoded_bytes) {
+    throw Error(what + " is longer than the limit of " +
+                std::to_string(m_limits.max_encoded_bytes) + " bytes");
+  }
+  // Grown as the bytes arrive, so a length that lies costs no more than the bytes there are.
+  std::size_t got = 0;
+  while (got < count) {
+    const std::size_t piece = std::min(count - got, kPngReadPiece);
+    const std::size_t start = m_bytes.size();
+    const std::size_t n = m_input->read(m_bytes.grow(piece), piece);
+    m_bytes.truncate(start + n);
+    got += n;
+    if (n < piece) {
+      throw Error(what + " is truncated: the JPEG data ends " + inside);
+    }
+  }
+}
+
+// A JPEG frame is read marker by marker (ITU T.81, B.1.1): SOI, then segments whose 2-byte
+// length says their size, entropy-coded data after each SOS up to the next marker that is not
+// a stuffed 0xff00 or a restart, and EOI. Nothing past EOI is read.
+void FrameReader::read_jpeg_frame(const std::string& what) {
+  m_bytes.clear();
+  append_input(2, what, "inside its SOI marker");
+  for (bool scan = false;;) {
+    if (scan) {
+      // Entropy-coded data: up to a 0xff that begins a marker.
+      for (;;) {
+        if (m_input->available() < 2 && m_input->want(2) < 2) {
+          throw Error(what + " is truncated: the JPEG data ends inside a scan, before EOI");
+        }
+        const unsigned char* data = m_input->data();
+        const std::size_t available = m_input->available();
+        std::size_t n = 0;
+        bool marker = false;
+        while (n + 1 < available) {
+          const auto* ff =
+              static_cast<const unsigned char*>(std::memchr(data + n, 0xff, available - 1 - n));
+          if (!ff) {
+            n = available - 1;
+            break;
+          }
+          n = std::size_t(ff - data);
+          const unsigned char next = data[n + 1];
+          if (next == 0x00 || (next >= 0xd0 && next <= 0xd7)) {
+            n += 2;  // a stuffed 0xff or a restart marker: still the scan
+            continue;
+          }
+          marker = true;
+          break;
+        }
+        if (m_bytes.size() + n > m_limits.max_encoded_bytes) {
+          throw Error(what + " is longer than the limit of " +
+                      std::to_string(m_limits.max_encoded_bytes) + " bytes");
+        }
+        std::memcpy(m_bytes.grow(n), data, n);
+        m_input->consume(n);
+        if (marker) {
+          break;
+        }
+      }
+      scan = false;
+    }
+    // A marker: 0xff, any number of 0xff fill bytes, then its code.
+    append_input(2, what, "before its EOI marker");
+    unsigned char* marker = m_bytes.data() + m_bytes.size() - 2;
+    if (marker[0] != 0xff) {
+      throw Error(what + " is not a valid JPEG: bytes " + hex_bytes(ByteSpan(marker, 2)) +
+                  " where a marker should be");
+    }
+    while (m_bytes.data()[m_bytes.size() - 1] == 0xff) {
+      append_input(1, what, "inside a marker");
+    }
+    const unsigned char code = m_bytes.data()[m_bytes.size() - 1];
+    if (code == 0xd9) {
+      return;  // EOI
+    }
+    if (code == 0x01 || (code >= 0xd0 && code <= 0xd8)) {
+      if (code == 0xd8) {
+        throw Error(what + " is not a valid JPEG: a second SOI before EOI");
+      }
+      continue;  // markers without a length
+    }
+    append_input(2, what, "inside a segment's length");
+    const unsigned char* length_bytes = m_bytes.data() + m_bytes.size() - 2;
+    const std::size_t length = std::size_t(length_bytes[0]) << 8 | length_bytes[1];
+    if (length < 2) {
+      throw Error(what + " is not a valid JPEG: a segment claims " + std::to_string(length) +
+                  " bytes");
+    }
+    append_input(length - 2, what, "inside a segment");
+    scan = code == 0xda;  // SOS: entropy-coded data follows its header
+  }
+}
+
 std::optional<Format> FrameReader::peek_format() {
   if (m_whole_input_read) {
     return std::nullopt;
@@ -144,8 +240,21 @@ std::optional<Format> FrameReader::peek_format() {
   if (m_input->want(1) == 0) {
     return std::nullopt;
   }
-  m_input->want(sizeof kPngSignature);
-  return sniff_format(ByteSpan(m_input->data(), m_input->available()));
+  // Only as many bytes as the first one says the magic needs: a closed loop's next frame is
+  // not there yet, and the smallest netpbm frame is shorter than a PNG signature.
+  const unsigned char first = m_input->data()[0];
+  m_input->want(first == 'P' || first == 0xff ? 3 : sizeof kPngSignature);
+  const Format format = sniff_format(ByteSpan(m_input->data(), m_input->available()));
+  if (format == Format::other && m_after_jpeg) {
+    // Bytes after a JPEG's end that start no frame are the rest of its file (an appended
+    // preview or a camera's trailer), which JPEG decoders ignore too.
+    m_bytes.clear();
+    m_input->read_to_end(m_bytes, m_limits.max_encoded_bytes, frame_name(m_frames));
+    m_bytes.clear();
+    m_whole_input_read = true;
+    return std::nullopt;
+  }
+  return format;
 }
 
 std::optional<UndecodedFrame> FrameReader::next_undecoded() {
@@ -162,6 +271,7 @@ std::optional<UndecodedFrame> FrameReader::next_undecoded() {
   undecoded.what = frame_name(number);
   undecoded.limits = m_limits;
   m_after_netpbm = false;
+  m_after_jpeg = false;
   read_png_frame(undecoded.what);
   std::swap(undecoded.png, m_bytes);  // the task keeps the bytes; the reader starts a new buffer
   ++m_frames;
@@ -187,6 +297,7 @@ std::optional<Frame> FrameReader::next() {
   Frame frame;
   frame.format = *format;
   m_after_netpbm = false;
+  m_after_jpeg = frame.format == Format::jpeg;
   switch (frame.format) {
     case Format::png:
       read_png_frame(what);
@@ -202,20 +313,19 @@ std::optional<Frame> FrameReader::next() {
       break;
     }
     case Format::jpeg:
+      read_jpeg_frame(what);
+      decode_jpeg(m_bytes.span(), m_image, m_limits, what);
+      break;
     case Format::other: {
       if (head.size() < sizeof kPngSignature && cut_stream_frame(head)) {
         throw Error(what + " is truncated: it ends inside its header");
       }
-      // A JPEG or other image is the whole rest of the input: a single image.
+      // Any other image is the whole rest of the input: a single image.
       const std::string& whole = number == 1 ? name() : what;
       m_bytes.clear();
       m_input->read_to_end(m_bytes, m_limits.max_encoded_bytes, whole);
       m_whole_input_read = true;
-      if (frame.format == Format::jpeg) {
-        decode_jpeg(m_bytes.span(), m_image, m_limits, whole);
-      } else {
-        decode_other(m_bytes.span(), m_image, m_limits, whole);
-      }
+      decode_other(m_bytes.span(), m_image, m_limits, whole);
       break;
     }
   }

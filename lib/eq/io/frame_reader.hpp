@@ -8,8 +8,14 @@
 //           frame is decoded from memory;
 //   netpbm  the header is parsed and exactly the raster's bytes are read (whitespace between
 //           netpbm frames is skipped, as netpbm does);
-//   jpeg    and any other format (TIFF, BMP, WebP, ...): the frame is the rest of the input,
-//           decoded natively (JPEG) or through the imgcodecs plug-in (plugin_loader.hpp).
+//   jpeg    the markers are walked to EOI (segment lengths, then the entropy-coded data of
+//           each scan), then the frame is decoded natively; bytes after the last JPEG frame
+//           that start no frame are that file's trailer and are ignored, as decoders do;
+//   other   any other format (TIFF, BMP, WebP, ...): the frame is the rest of the input,
+//           decoded through the imgcodecs plug-in (plugin_loader.hpp).
+// No frame is read past its end, and the next frame's magic is looked at only when the caller
+// asks for the next frame, so in a closed loop frame n is returned before frame n + 1 is sent
+// (man eq(7), CLOSED LOOP).
 // An empty input is a stream of no frames. A frame cut short is an eq::Error naming the frame
 // (1-based) and the source: "frame 3 of 'x.pam' is truncated: expected 150528 bytes of pixels,
 // got 1000". Memory is bounded by one frame: the reader holds one encoded frame at a time, and
@@ -59,6 +65,10 @@ class FrameReader {
   bool at_end();
   // How many frames next() has returned.
   int frames_read() const { return m_frames; }
+  // ByteInput::allow_interrupt and interrupt, for the thread that stops a run while another
+  // waits in next().
+  void allow_interrupt() { m_input->allow_interrupt(); }
+  void interrupt() { m_input->interrupt(); }
   // "'path'" or "standard input", for messages.
   const std::string& name() const { return m_input->name(); }
 
@@ -71,11 +81,16 @@ class FrameReader {
   std::optional<Format> peek_format();
   void skip_netpbm_whitespace();
   void read_png_frame(const std::string& what);
+  void read_jpeg_frame(const std::string& what);
+  // Appends exactly `count` input bytes to m_bytes; throws eq::Error "<what> is truncated: the
+  // JPEG data ends <inside>" when the input ends first, or when the frame passes the limit.
+  void append_input(std::size_t count, const std::string& what, const char* inside);
 
   std::unique_ptr<ByteInput> m_input;
   Limits m_limits;
   int m_frames = 0;
   bool m_after_netpbm = false;
+  bool m_after_jpeg = false;
   bool m_whole_input_read = false;
   ByteBuffer m_bytes;  // the encoded frame, for formats decoded from memory
   cv::Mat m_image;     // the last decoded image, reused when nobody else holds it

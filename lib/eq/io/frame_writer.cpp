@@ -47,15 +47,10 @@ FrameWriter::FrameWriter(std::FILE* out, std::string name) : m_out(out), m_name(
 
 void FrameWriter::write(const cv::Mat& image, const WriteOptions& options) {
   encode(image, options, m_buffer);
-  write_encoded(m_buffer, options.format);
+  write_encoded(m_buffer);
 }
 
-void FrameWriter::write_encoded(std::string_view bytes, Format format) {
-  if (m_closed_by_jpeg) {
-    throw Error("cannot write frame " + std::to_string(m_frames + 1) + " to " + m_name +
-                " after a JPEG frame: JPEG frames do not form a stream (write png, pnm, pam or "
-                "pfm frames)");
-  }
+void FrameWriter::write_encoded(std::string_view bytes) {
   errno = 0;
   if (std::fwrite(bytes.data(), 1, bytes.size(), m_out) != bytes.size() ||
       std::fflush(m_out) != 0) {
@@ -63,13 +58,12 @@ void FrameWriter::write_encoded(std::string_view bytes, Format format) {
                 " failed: " + std::strerror(errno != 0 ? errno : EIO));
   }
   ++m_frames;
-  m_closed_by_jpeg = format == Format::jpeg;
 }
 
 void write_image_file(const std::string& path, const cv::Mat& image, const WriteOptions& options) {
   const std::string bytes = encode(image, options);
   if (path == "-") {
-    FrameWriter(stdout).write_encoded(bytes, options.format);
+    FrameWriter(stdout).write_encoded(bytes);
     return;
   }
   AtomicFile file(path);

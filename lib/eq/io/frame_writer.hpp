@@ -34,12 +34,11 @@ class FrameWriter {
   // Writes to `out` (not closed by the writer); `name` is used in messages.
   explicit FrameWriter(std::FILE* out = stdout, std::string name = "standard output");
 
-  // Encodes and writes one frame. A JPEG frame must be the last of its stream (a reader takes
-  // a JPEG to extend to the end of its input), so a frame after one is an eq::Error, as are
-  // encoding and write failures.
+  // Encodes and writes one frame; encoding and write failures are an eq::Error. Every format
+  // but `other` is self-delimiting, so frames of any mix of formats form a stream.
   void write(const cv::Mat& image, const WriteOptions& options = {});
-  // Writes bytes that are already one encoded frame of `format`.
-  void write_encoded(std::string_view bytes, Format format);
+  // Writes bytes that are already one encoded frame (of any format: the bytes say which).
+  void write_encoded(std::string_view bytes);
   int frames_written() const { return m_frames; }
 
  private:
@@ -47,7 +46,6 @@ class FrameWriter {
   std::string m_name;
   std::string m_buffer;
   int m_frames = 0;
-  bool m_closed_by_jpeg = false;
 };
 
 // Writes `image` as `options.format` to `path` through an AtomicFile (to standard output for

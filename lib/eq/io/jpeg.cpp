@@ -177,8 +177,7 @@ void decode_jpeg(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::
     throw fail();
   }
   if (another) {
-    throw Error(what + " holds more than one JPEG image; JPEG frames do not form a stream " +
-                "(use PNG or netpbm frames)");
+    throw Error(what + " holds more than one JPEG image (read a JPEG stream as frames)");
   }
   if (cmyk) {
     prepare_image(out, rows, cols, CV_8UC3);

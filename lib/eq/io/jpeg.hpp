@@ -6,8 +6,8 @@
 // y). The IDCT and upsampling are libjpeg's defaults (JDCT_ISLOW, fancy upsampling), as in
 // OpenCV, so the pixels equal cv::imread's up to differences of library builds. Unlike OpenCV, a
 // truncated JPEG (libjpeg's "premature end of data") is an error rather than an image padded with
-// gray, and so is a second JPEG after the first one's end-of-image marker: JPEG is not a stream
-// format, a JPEG frame is the whole rest of its input.
+// gray, and so is a second JPEG after the first one's end-of-image marker in the same bytes (the
+// frame reader cuts a JPEG stream into frames at each end-of-image marker first).
 //
 // Encoding: 8-bit gray or RGB, baseline, with libjpeg's defaults (4:2:0 chroma subsampling for
 // RGB, as OpenCV), `quality` clamped to 1..100.
