@@ -4,9 +4,9 @@
 
 #include "eq/cli.hpp"
 #include "eq/error.hpp"
-#include "eq/io/atomic_file.hpp"
 #include "eq/io/frame_reader.hpp"
 #include "eq/io/frame_writer.hpp"
+#include "eq/io/record_output.hpp"
 #include "eq/jsonl.hpp"
 #include "eq/record.hpp"
 #include "eq/tool_options.hpp"
@@ -35,9 +35,9 @@ int main(int argc, char** argv) {
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir)) {
       throw eq::Error("the output folder " + eq::quote(out_dir) + " does not exist");
     }
-    std::optional<eq::io::AtomicFile> index;
+    std::optional<eq::io::RecordOutput> index;  // a stream gets each record before its frame
     if (!index_path.empty())
-      index.emplace(index_path);
+      index.emplace(index_path, "the index");
     eq::io::FrameReader reader(input, limits);
     eq::io::FrameWriter writer(stdout);
     while (auto frame = reader.next()) {
@@ -48,9 +48,9 @@ int main(int argc, char** argv) {
         nlohmann::json line = eq::to_json(eq::make_record(spec, o.canvas(), i));
         line["frame"] = reader.frames_read();
         if (out_dir.empty()) {
-          writer.write(element, options);
           if (index)
             index->write(line.dump() + "\n");
+          writer.write(element, options);
           continue;
         }
         const std::string name = "orbit-" + std::to_string(reader.frames_read()) + "-" +

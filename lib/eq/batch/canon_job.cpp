@@ -19,6 +19,7 @@
 #include "eq/io/frame_reader.hpp"
 #include "eq/io/frame_writer.hpp"
 #include "eq/io/output_path.hpp"
+#include "eq/io/record_output.hpp"
 #include "eq/jsonl.hpp"
 #include "eq/record.hpp"
 #include "eq/scores_input.hpp"
@@ -69,9 +70,12 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
   std::optional<JsonLinesReader> applied;
   if (!o.apply_path.empty())
     applied.emplace(o.apply_path);
-  std::optional<io::AtomicFile> records;
+  std::optional<io::RecordOutput> records;
   if (!o.transform_out.empty())
-    records.emplace(o.transform_out);
+    records.emplace(o.transform_out, "the transform records");
+  // A file of records is committed before the last frame leaves (see the header), so that frame
+  // is held back until the input ends; a stream of records travels with its frames.
+  const bool hold_last_frame = records && !records->streaming();
 
   io::FrameReader reader(o.input, limits);
   io::FrameWriter writer(out);
@@ -131,22 +135,28 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
       result.record_line = to_json(record).dump() + "\n";
     return result;
   };
-  // The last canonical frame is held back until the records are committed (see the header).
+  // With a file of records, the last canonical frame is held back until they are committed.
   std::optional<CanonicalFrame> pending;
   const std::function<void(CanonicalFrame&)> emit = [&](CanonicalFrame& frame) {
-    if (pending)
-      writer.write_encoded(pending->encoded, pending->format);
     if (records)
-      records->write(frame.record_line);
-    pending = std::move(frame);
+      records->write(frame.record_line);  // a stream's record n leaves before frame n
+    if (hold_last_frame) {
+      if (pending)
+        writer.write_encoded(pending->encoded);
+      pending = std::move(frame);
+    } else {
+      writer.write_encoded(frame.encoded);
+    }
     progress.advance();
   };
+  if (threads > 1)
+    reader.allow_interrupt();
   run_in_order<FrameTask, CanonicalFrame>(threads, 2 * static_cast<std::size_t>(threads), next,
-                                          work, emit);
+                                          work, emit, [&] { reader.interrupt(); });
   if (records)
     records->commit();
   if (pending)
-    writer.write_encoded(pending->encoded, pending->format);
+    writer.write_encoded(pending->encoded);
   progress.finish();
   return kExitSuccess;
 }

@@ -2,10 +2,14 @@
 // eq-canon's work (eq-canon(1)): canonicalize a frame stream, or a record stream whose records
 // name images, on one or more threads, output in input order.
 //
-// Frame streams: the canonical image of each frame on `out`, the transform records to -t
-// FILE (committed before the last frame is written, so that in a one-frame pipeline
-// eq-canon -t t.json | policy | eq-uncanon -t t.json the record exists before the policy has
-// seen its image). Scores come from the scorer (one per worker), --scores or --apply.
+// Frame streams: the canonical image of each frame on `out`, flushed as it is made, and the
+// transform records to -t (io/record_output.hpp). A stream of records (a FIFO, a pipe) gets
+// record n, flushed, just before frame n leaves: in a closed loop eq-canon -t rec | policy |
+// eq-uncanon -t rec, every frame is answered before the next is read. A file of records is
+// committed before the last frame is written (which waits for the end of the input), so that
+// in a one-frame pipeline eq-canon -t t.json | policy | eq-uncanon -t t.json the record exists
+// before the policy has seen its image. Scores come from the scorer (one per worker), --scores
+// or --apply.
 //
 // Record streams (--records): for each record, the image of the first --image-field is
 // canonicalized, every image field is turned by that one transform and written under -O DIR

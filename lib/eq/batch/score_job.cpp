@@ -97,12 +97,15 @@ int run_score(const ScoreOptions& o, std::FILE* out) {
     return line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   };
   const std::function<void(std::string&)> emit = [&](std::string& line) {
-    if (std::fwrite(line.data(), 1, line.size(), out) != line.size())
+    // Flushed per record: in a closed loop the next frame comes after this record is read.
+    if (std::fwrite(line.data(), 1, line.size(), out) != line.size() || std::fflush(out) != 0)
       throw Error(std::string("writing output failed: ") + std::strerror(errno));
     progress.advance();
   };
+  if (threads > 1)
+    reader.allow_interrupt();
   run_in_order<FrameTask, std::string>(threads, 2 * static_cast<std::size_t>(threads), next, work,
-                                       emit);
+                                       emit, [&] { reader.interrupt(); });
   progress.finish();
   return kExitSuccess;
 }
