@@ -4,6 +4,8 @@
 
 #include "test_support.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
@@ -116,6 +118,100 @@ TEST(ActionTransformList, NamesBadRecords) {
   TempFile empty("\n");
   EXPECT_EQ(error_of([&] { TransformList::read(empty.path()); }),
             "the transform '" + empty.path() + "' holds no transform record");
+}
+
+// A FIFO in the temporary folder; the test writes records into it through a descriptor it
+// keeps open (as eq-canon -t FIFO does), so the reader sees a live stream.
+class RecordFifo {
+ public:
+  RecordFifo() {
+    static int count = 0;
+    m_path = (std::filesystem::temp_directory_path() /
+              ("eq_record_fifo_" + std::to_string(::getpid()) + "_" + std::to_string(++count)))
+                 .string();
+    EXPECT_EQ(::mkfifo(m_path.c_str(), 0600), 0);
+  }
+  ~RecordFifo() {
+    close_writer();
+    std::filesystem::remove(m_path);
+  }
+  const std::string& path() const { return m_path; }
+  void open_writer() { m_fd = ::open(m_path.c_str(), O_RDWR); }
+  void send(const std::string& text) {
+    ASSERT_EQ(::write(m_fd, text.data(), text.size()), static_cast<ssize_t>(text.size()));
+  }
+  void close_writer() {
+    if (m_fd >= 0)
+      ::close(m_fd);
+    m_fd = -1;
+  }
+
+ private:
+  std::string m_path;
+  int m_fd = -1;
+};
+
+std::string record_with_element(int element) {
+  std::string text = kRecord;
+  text.replace(text.find("\"element\":1"), 11, "\"element\":" + std::to_string(element));
+  return text + "\n";
+}
+
+TEST(ActionTransformStream, ReadsOneRecordPerActionAsItArrives) {
+  RecordFifo fifo;
+  TransformStream stream(fifo.path(), true);  // opens without waiting for the writer
+  fifo.open_writer();
+  for (int n = 0; n < 3; ++n) {
+    fifo.send(record_with_element(n));
+    EXPECT_EQ(stream.for_action(n, "line " + std::to_string(n + 1)).element, n);
+  }
+  fifo.close_writer();
+  stream.finish(3);
+}
+
+TEST(ActionTransformStream, AnActionBeforeItsRecordIsAnExtraLine) {
+  RecordFifo fifo;
+  TransformStream stream(fifo.path(), true);
+  fifo.open_writer();
+  fifo.send(record_with_element(0));
+  EXPECT_EQ(stream.for_action(0, "line 1").element, 0);
+  EXPECT_EQ(error_of([&] { stream.for_action(1, "standard input line 2"); }),
+            "standard input line 2: an action came before frame 2 left eq-canon (the transform '" +
+                fifo.path() +
+                "' has no record for it yet): the policy printed more than one line for an "
+                "earlier frame, or answered before reading its frame");
+}
+
+TEST(ActionTransformStream, StreamsOutOfStepNameTheFrame) {
+  {  // the records end first
+    RecordFifo fifo;
+    TransformStream stream(fifo.path(), false);
+    fifo.open_writer();
+    fifo.send(record_with_element(0));
+    fifo.close_writer();
+    stream.for_action(0, "line 1");
+    EXPECT_EQ(error_of([&] { stream.for_action(1, "line 2"); }),
+              "line 2: frame 2 has no transform record: the transform '" + fifo.path() +
+                  "' ended after 1 records (the policy printed more lines than it was sent "
+                  "frames)");
+  }
+  {  // a record left over: a frame with no action
+    RecordFifo fifo;
+    TransformStream stream(fifo.path(), false);
+    fifo.open_writer();
+    fifo.send(record_with_element(0) + record_with_element(1));
+    fifo.close_writer();
+    stream.for_action(0, "line 1");
+    EXPECT_EQ(error_of([&] { stream.finish(1); }),
+              "frame 2 got no action: the transform '" + fifo.path() +
+                  "' has its transform record, but the actions ended after 1 (the policy "
+                  "printed no line for a frame, or stopped)");
+  }
+  {  // a writer that never came: no records, no hang
+    RecordFifo fifo;
+    TransformStream stream(fifo.path(), false);
+    stream.finish(0);
+  }
 }
 
 }  // namespace

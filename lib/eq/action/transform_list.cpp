@@ -35,4 +35,54 @@ const TransformRecord& TransformList::for_action(std::size_t index,
   return m_records[index];
 }
 
+TransformStream::TransformStream(const std::string& path, bool live_actions)
+    : m_reader(path, "the transform", false), m_live_actions(live_actions) {
+  m_reader.expect_lines();
+}
+
+std::optional<TransformRecord> TransformStream::read_record() {
+  std::optional<Json> document = m_reader.next();
+  if (!document) {
+    return std::nullopt;
+  }
+  try {
+    return record_from_json(*document);
+  } catch (const Error& e) {
+    throw Error(m_reader.where() + ": " + e.what());
+  }
+}
+
+const TransformRecord& TransformStream::for_action(std::size_t index, const std::string& where) {
+  const std::string frame = "frame " + std::to_string(index + 1);
+  if (index != m_read) {
+    throw Error("internal: transform record " + std::to_string(index + 1) + " asked out of order");
+  }
+  if (m_live_actions && !m_reader.ready()) {
+    throw Error(where + ": an action came before " + frame + " left eq-canon (" + m_reader.name() +
+                " has no record for it yet): the policy printed more than one "
+                "line for an earlier frame, or answered before reading its frame");
+  }
+  std::optional<TransformRecord> record = read_record();
+  if (!record) {
+    throw Error(where + ": " + frame + " has no transform record: " + m_reader.name() +
+                " ended after " + std::to_string(m_read) +
+                " records (the policy printed more lines than it was sent frames)");
+  }
+  ++m_read;
+  m_current = std::move(*record);
+  return m_current;
+}
+
+void TransformStream::finish(std::size_t actions) {
+  if (actions != m_read) {
+    throw Error("internal: " + std::to_string(actions) + " actions but " + std::to_string(m_read) +
+                " transform records read");
+  }
+  if (read_record()) {
+    throw Error("frame " + std::to_string(actions + 1) + " got no action: " + m_reader.name() +
+                " has its transform record, but the actions ended after " +
+                std::to_string(actions) + " (the policy printed no line for a frame, or stopped)");
+  }
+}
+
 }  // namespace eq::action

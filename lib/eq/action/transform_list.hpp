@@ -1,14 +1,27 @@
 #pragma once
 // The transform records an action stream is mapped with (eq-canon -t writes them).
 //
-// A transform file holds one record (one JSON object, which then serves every action) or JSON
-// Lines of records, the n-th for the n-th action. Every record is read and validated up front
-// (record_from_json), so a bad transform stops a run before any output.
+// TransformList: a transform file holds one record (one JSON object, which then serves every
+// action) or JSON Lines of records, the n-th for the n-th action. Every record is read and
+// validated up front (record_from_json), so a bad transform stops a run before any output.
+//
+// TransformStream: records that arrive as the frames leave (eq-canon -t naming a FIFO, a pipe,
+// /dev/fd/N: io/record_output.hpp). Record n is read when action n has arrived, never before,
+// and the two streams are checked to stay in step (man eq(7), CLOSED LOOP):
+//   - when the actions are live too (a pipe, a FIFO, a terminal), record n must already be
+//     there when action n arrives: eq-canon writes it before frame n leaves, so a policy can
+//     answer frame n only after it. An action that comes first is an extra line (the policy
+//     printed two lines for an earlier frame, or answered before reading its frame), refused
+//     before the two streams slide out of step;
+//   - records that end before the actions, or a record left over when the actions end (a frame
+//     the policy printed no line for), are errors naming the frame.
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "eq/action/document_reader.hpp"
 #include "eq/record.hpp"
 
 namespace eq::action {
@@ -27,6 +40,31 @@ class TransformList {
  private:
   std::vector<TransformRecord> m_records;
   std::string m_name;
+};
+
+class TransformStream {
+ public:
+  // Opens `path` without waiting for a FIFO's writer (records are read only after their frame
+  // has left the writer, which has then opened it; a writer that never comes is an empty
+  // stream, not a hang). `live_actions`: the actions come from a stream too, so record n must
+  // be there when action n arrives (see above).
+  TransformStream(const std::string& path, bool live_actions);
+
+  // The record of frame index + 1 (0-based `index`, one call per action, in order), for the
+  // action `where` names ("standard input line 5"). Throws eq::Error naming the frame when the
+  // streams are out of step, or when the record is bad.
+  const TransformRecord& for_action(std::size_t index, const std::string& where);
+  // After the last action (`actions` of them): throws eq::Error naming the first frame that got
+  // no action when another record follows. Waits for the record stream to end.
+  void finish(std::size_t actions);
+
+ private:
+  std::optional<TransformRecord> read_record();
+
+  DocumentReader m_reader;
+  bool m_live_actions;
+  std::size_t m_read = 0;
+  TransformRecord m_current;
 };
 
 }  // namespace eq::action

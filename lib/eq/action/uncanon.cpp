@@ -13,6 +13,7 @@
 #include "eq/cli.hpp"
 #include "eq/error.hpp"
 #include "eq/io/frame_reader.hpp"
+#include "eq/io/record_output.hpp"
 
 namespace eq::action {
 namespace {
@@ -121,21 +122,41 @@ void uncanon(const UncanonOptions& options, std::FILE* out) {
     warn("the world map is an approximation: " + calibration->approximation +
          " (actions are marked \"eq_approximate\": true)");
   }
-  // The records are read when the first action arrives, not before: in a one-frame pipeline
-  // (eq-canon -t t.json | policy | eq-uncanon -t t.json) eq-canon commits t.json before the
-  // policy sees its image, so it exists by the time the policy has answered.
+  // A stream of records (a FIFO, a pipe: eq-canon -t writes one record as each frame leaves)
+  // is opened now, which meets eq-canon opening it, and read one record per action. A file is
+  // read when the first action arrives, not before: in a one-frame pipeline (eq-canon -t t.json
+  // | policy | eq-uncanon -t t.json) eq-canon commits t.json before the policy sees its image,
+  // so it exists by the time the policy has answered.
+  std::optional<TransformStream> stream;
+  if (options.transform != "-" && io::is_stream_path(options.transform)) {
+    stream.emplace(options.transform,
+                   io::is_stream_path(options.input == "-" ? "/dev/stdin" : options.input));
+  }
   std::optional<TransformList> transforms;
 
   DocumentReader actions(options.input, "");
-  for (std::size_t n = 0;; ++n) {
-    std::optional<Json> action = actions.next();
+  if (stream) {
+    actions.expect_lines();  // one action per frame, each on its line
+  }
+  std::size_t n = 0;
+  for (;; ++n) {
+    std::optional<Json> action;
+    try {
+      action = actions.next();
+    } catch (const Error& e) {
+      if (!stream) {
+        throw;
+      }
+      throw Error("frame " + std::to_string(n + 1) + ": " + e.what());
+    }
     if (!action) {
       break;
     }
-    if (!transforms) {
+    if (!stream && !transforms) {
       transforms.emplace(TransformList::read(options.transform));
     }
-    const TransformRecord& record = transforms->for_action(n, actions.where());
+    const TransformRecord& record = stream ? stream->for_action(n, actions.where())
+                                           : transforms->for_action(n, actions.where());
     FrameMap map = frame_map_for(record, options.inverse, calibration);
     map.heightmap = heightmap.empty() ? nullptr : &heightmap;
     map.map_folder = options.world.map_dir;
@@ -161,6 +182,9 @@ void uncanon(const UncanonOptions& options, std::FILE* out) {
     } catch (const Error& e) {
       throw Error(actions.where() + ": " + e.what());
     }
+  }
+  if (stream) {
+    stream->finish(n);
   }
 }
 
