@@ -16,6 +16,8 @@
 #                     that reads an image on stdin and prints {"pick":[x,y],"angle":rad})
 #   stream_policy.py  $EQ_SOURCE_DIR/examples/closedloop/policy.py (the same policy, persistent:
 #                     one JSON line per frame of a stream on stdin); both are symbolic links
+#   driver.py         $EQ_SOURCE_DIR/examples/closedloop/driver.py (a closed-loop environment
+#                     that sends one frame, waits for the action, and sends the next)
 #   top_light.py      $EQ_SOURCE_DIR/examples/scorers/top_light.py (an external scorer program)
 #   pick.schema.json  $EQ_SOURCE_DIR/examples/pick.schema.json, or an equivalent schema
 #                     (/pick pixel_point, /angle planar_angle) when the file is not there yet
@@ -58,6 +60,7 @@ if [ -r "$src/examples/policy/pick_policy.py" ]; then
 fi
 if [ -r "$src/examples/closedloop/policy.py" ]; then
   ln -s "$src/examples/closedloop/policy.py" "$dir/stream_policy.py"
+  ln -s "$src/examples/closedloop/driver.py" "$dir/driver.py"
 fi
 if [ -r "$src/examples/scorers/top_light.py" ]; then
   cp "$src/examples/scorers/top_light.py" "$dir/top_light.py"
