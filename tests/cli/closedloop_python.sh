@@ -39,7 +39,7 @@ PY
 
 # --- eq-orbit's output in every format, read by eqstream: frame k is rot90(canvas, k). -------
 orbit() {  # NAME INPUT FORMAT
-  eq-orbit -g C4 -o "$3" "$2" >"$tmp/$1.$3" || fail "eq-orbit -o $3 $2"
+  eq-orbit -g C4 -o "$3" "$2" >"$tmp/orbit-$1.$3" || fail "eq-orbit -o $3 $2"
 }
 orbit rgb "$scene" png; orbit rgb "$scene" pnm; orbit rgb "$scene" pam
 orbit grey16 "$tmp/grey16.png" png; orbit grey16 "$tmp/grey16.png" pnm; orbit grey16 "$tmp/grey16.png" pam
@@ -68,7 +68,7 @@ for name, fmt, dtype, channels, tupltype in cases:
     expected = canvas(np.load("%s/%s.npy" % (tmp, name)))
     if expected.ndim == 2:
         expected = expected[:, :, None]
-    with open("%s/%s.%s" % (tmp, name, fmt), "rb") as f:
+    with open("%s/orbit-%s.%s" % (tmp, name, fmt), "rb") as f:
         frames = list(eqstream.FrameReader(f, name))
         assert f.read() == b"", (name, fmt, "bytes left")
     assert len(frames) == 4, (name, fmt, len(frames))
@@ -164,8 +164,8 @@ assert seen >= {1, 2, 4}, seen
 print("writing and round trips: ok, PNG filter types seen: %s" % sorted(seen))
 PY
 # eq-orbit reads the stream eqstream wrote (every frame), the identity orbit gives them back.
-eq-orbit -g C1 -o pam "$tmp/written.mixed" >"$tmp/written.pam" 2>"$tmp/err" || { cat "$tmp/err"; fail "eq-orbit on eqstream's frames"; }
-eq-orbit -g C1 -o pfm "$tmp/written.pfm" >"$tmp/written-back.pfm" 2>"$tmp/err" || { cat "$tmp/err"; fail "eq-orbit on eqstream's PFM frames"; }
+eq-orbit -g C1 --canvas keep -o pam "$tmp/written.mixed" >"$tmp/written.pam" 2>"$tmp/err" || { cat "$tmp/err"; fail "eq-orbit on eqstream's frames"; }
+eq-orbit -g C1 --canvas keep -o pfm "$tmp/written.pfm" >"$tmp/written-back.pfm" 2>"$tmp/err" || { cat "$tmp/err"; fail "eq-orbit on eqstream's PFM frames"; }
 "$python" - "$tmp" "$loop" <<'PY'
 import sys, numpy as np
 tmp, loop = sys.argv[1:]
