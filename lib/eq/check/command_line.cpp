@@ -62,12 +62,12 @@ void CommandLine::add_to(CLI::App& app) {
       "runs", "check a log of runs: executed == rho(record) canonical, record == canon(obs)");
   m_policy->footer(
       "The policy: -- COMMAND [ARG...] after the images, run without a shell; one image on its "
-      "stdin (or in the file an ARG \"{}\" names), one JSON action on its stdout. See "
-      "eq-check(1).");
+      "stdin (or in the file an ARG \"{}\" names), one JSON action on its stdout; with --stream, "
+      "started once for all the images, one JSON line per frame. See eq-check(1).");
   m_scorer->footer(
       "An external scorer: -- COMMAND [ARG...] after the images, run without a shell; the "
       "orbit's |G| images on its stdin as a PNG stream, |G| numbers (a JSON array) on its "
-      "stdout. See eq-check(1).");
+      "stdout; with --stream, started once, one line per orbit. See eq-check(1).");
   m_runs->footer(
       "The log: JSON Lines of {observation, transform, canonical_action, "
       "executed_action, instruction}. See eq-check(1).");
@@ -112,8 +112,12 @@ void CommandLine::add_to(CLI::App& app) {
   }
   m_policy->add_flag("--raw", m_raw, "check the policy itself, without canonicalization");
   for (CLI::App* sub : {m_policy, m_scorer}) {
-    sub->add_option("--timeout", m_timeout, "seconds one run of the command may take")
+    sub->add_option("--timeout", m_timeout,
+                    "seconds one run of the command may take (with --stream: one answer)")
         ->capture_default_str();
+    sub->add_flag("--stream", m_stream,
+                  "start the command once: the frames one after another on its stdin, one JSON "
+                  "line per answer on its stdout");
   }
   m_policy
       ->add_option("--policy-format", m_policy_format,
@@ -225,14 +229,24 @@ int CommandLine::run_policy(const OrbitSpec& spec, Scorer& scorer, const io::Lim
   if (m_instruction_option->count() > 0)
     command.instruction = m_instruction;
   command.cache = !m_no_cache;
-  CommandPolicy policy(command);
+  std::unique_ptr<CachingPolicy> policy;
+  StreamPolicy* stream = nullptr;
+  if (m_stream) {
+    auto persistent = std::make_unique<StreamPolicy>(command);
+    stream = persistent.get();
+    policy = std::move(persistent);
+  } else {
+    policy = std::make_unique<CommandPolicy>(command);
+  }
 
   const PolicyAuditOptions options{spec, m_scoring.tie_tolerance, m_raw, tolerances, limits};
   ContactSheet sheet("eq-check policy, " + spec.group.name() +
                      ": red dots/arrows = action found on g.I, white rings = rho(g) A(I) "
                      "expected; green = canonical element, red box = violation");
-  const PolicyAudit audit = run_policy_audit(input_set, options, action_schema, policy, scorer,
+  const PolicyAudit audit = run_policy_audit(input_set, options, action_schema, *policy, scorer,
                                              m_sheet.empty() ? nullptr : &sheet);
+  if (stream)
+    stream->finish();
   if (!m_sheet.empty())
     sheet.write(m_sheet);
   print(audit, m_json);
@@ -246,17 +260,24 @@ int CommandLine::run_scorer(const OrbitSpec& spec, const io::Limits& limits) {
     options.tolerance = m_score_tolerance;
   }
   std::unique_ptr<Scorer> scorer;
+  CommandScorer* command = nullptr;
   if (m_command_given) {
     if (m_scorer->get_option("--scorer")->count() > 0)
       throw UsageError("give either -m SCORER or -- COMMAND, not both");
-    scorer = std::make_unique<CommandScorer>(
-        ScorerCommand{m_command, m_timeout, m_activations, io::parse_format(m_scorer_format)});
+    auto external = std::make_unique<CommandScorer>(ScorerCommand{
+        m_command, m_timeout, m_activations, io::parse_format(m_scorer_format), m_stream});
+    command = external.get();
+    scorer = std::move(external);
   } else {
-    if (m_activations || m_scorer->get_option("--scorer-format")->count() > 0)
-      throw UsageError("--activations and --scorer-format are for a scorer command: -- COMMAND");
+    if (m_activations || m_stream || m_scorer->get_option("--scorer-format")->count() > 0) {
+      throw UsageError(
+          "--activations, --scorer-format and --stream are for a scorer command: -- COMMAND");
+    }
     scorer = m_scoring.make();
   }
   const ScorerAudit audit = run_scorer_audit(inputs(), options, *scorer);
+  if (command)
+    command->finish();
   print(audit, m_json);
   return verdict_status(audit.violations());
 }

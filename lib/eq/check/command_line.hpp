@@ -4,9 +4,10 @@
 //   eq-check canon  [common] [inputs] [--tolerance T] [--sheet FILE.png]
 //   eq-check policy [common] [inputs] (-s SCHEMA | -f POINTER=TYPE...) [--raw] [--tolerance PX]
 //                   [--angle-tolerance RAD] [--timeout S] [--policy-format png|pnm|pam]
-//                   [--instruction TEXT] [--no-cache] [--sheet FILE.png] -- COMMAND [ARG...]
+//                   [--instruction TEXT] [--no-cache] [--stream] [--sheet FILE.png]
+//                   -- COMMAND [ARG...]
 //   eq-check scorer [common] [inputs] [--tolerance T] [--timeout S] [--activations]
-//                   [--scorer-format png|pnm|pam] [-- COMMAND [ARG...]]
+//                   [--scorer-format png|pnm|pam] [--stream] [-- COMMAND [ARG...]]
 //   eq-check runs   [common] (-s SCHEMA | -f POINTER=TYPE...) [--tolerance PX]
 //                   [--angle-tolerance RAD] [--root DIR] [LOG]
 // Common options: the orbit (-g, --canvas, --fill, --interp, --disk-mask; tool_options.hpp),
@@ -67,6 +68,7 @@ class CommandLine {
   bool m_json = false;
   bool m_raw = false;
   bool m_no_cache = false;
+  bool m_stream = false;
   bool m_activations = false;
   std::vector<std::string> m_images;
   std::string m_records;

@@ -19,10 +19,42 @@ std::string CommandScorer::name() const {
   return "command:" + m_command.argv[0];
 }
 
-std::vector<double> CommandScorer::score(const Orbit& orbit) {
+void CommandScorer::finish() {
+  if (m_process)
+    m_process->finish();
+}
+
+std::string CommandScorer::ask(std::string stream, int frames, std::string& said) {
+  const std::string who = "the scorer " + quote(m_command.argv[0]);
+  ++m_runs;
+  if (m_command.stream) {
+    if (!m_process) {
+      StreamOptions options;
+      options.timeout_seconds = m_command.timeout_seconds;
+      options.max_line = kMaxActionBytes;
+      m_process = std::make_unique<StreamProcess>(m_command.argv, options, who);
+      ++m_starts;
+    }
+    const int first = m_process->exchanges() * frames + 1;
+    const std::string line = m_process->exchange(
+        stream, "orbit " + std::to_string(m_process->exchanges() + 1) + " (frames " +
+                    std::to_string(first) + " to " + std::to_string(first + frames - 1) + ")");
+    said = stderr_says(m_process->first_error_line());
+    return line;
+  }
   ProcessOptions options;
   options.timeout_seconds = m_command.timeout_seconds;
   options.max_output = kMaxActionBytes;
+  options.input = std::move(stream);
+  ++m_starts;
+  const ProcessResult result = run_process(m_command.argv, options);
+  said = stderr_says(result.first_error_line());
+  if (!result.succeeded())
+    throw Error(who + " " + result.describe(options) + said);
+  return result.output;
+}
+
+std::vector<double> CommandScorer::score(const Orbit& orbit) {
   io::WriteOptions write;
   write.format = m_command.format;
   std::string stream;
@@ -34,28 +66,22 @@ std::vector<double> CommandScorer::score(const Orbit& orbit) {
                   ": " + e.what());
     }
   }
-  options.input = std::move(stream);
-
-  ++m_runs;
-  const ProcessResult result = run_process(m_command.argv, options);
+  std::string said;
+  const std::string output = ask(std::move(stream), orbit.size(), said);
   const std::string who = "the scorer " + quote(m_command.argv[0]);
-  const std::string line = result.first_error_line();
-  const std::string said = line.empty() ? " (nothing on stderr)" : "; its stderr says: " + line;
-  if (!result.succeeded())
-    throw Error(who + " " + result.describe(options) + said);
-  check_json_limits(result.output, who + " printed output that");
-  nlohmann::json output = nlohmann::json::parse(result.output, nullptr, false);
-  if (output.is_object() && output.contains("scores"))
-    output = output["scores"];
+  check_json_limits(output, who + " printed output that");
+  nlohmann::json parsed = nlohmann::json::parse(output, nullptr, false);
+  if (parsed.is_object() && parsed.contains("scores"))
+    parsed = parsed["scores"];
   std::vector<double> numbers;
-  bool valid = output.is_array();
-  for (const auto& v : valid ? output : nlohmann::json::array()) {
+  bool valid = parsed.is_array();
+  for (const auto& v : valid ? parsed : nlohmann::json::array()) {
     valid = valid && v.is_number();
     if (valid)
       numbers.push_back(v.get<double>());
   }
   if (!valid || static_cast<int>(numbers.size()) != orbit.size()) {
-    std::string text = result.output.substr(0, 60);
+    std::string text = output.substr(0, 60);
     text.erase(text.find_last_not_of(" \t\r\n") + 1);
     for (char& c : text)
       c = (c >= 32 && c < 127) ? c : '?';

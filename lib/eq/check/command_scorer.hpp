@@ -12,10 +12,19 @@
 // s_i = a_{i^-1} (scores_input.hpp). A crash, a non-zero exit, a timeout, more than 1 MiB of
 // output, or output that is not |G| finite numbers is an eq::Error naming the command and
 // quoting the first line of its stderr.
+//
+// With `stream` (eq-check scorer --stream), the command is started once, at the first orbit,
+// and speaks the stream protocol (stream_process.hpp): the orbits' frames follow each other on
+// its stdin, |G| frames per orbit, and it answers each orbit with one line on its stdout (the
+// same JSON document, on one line), within the timeout of the orbit's first byte. Trouble names
+// the orbit's number in the stream and its frames ("orbit 3 (frames 9 to 12)"); finish() closes
+// its stdin, and the command must then exit with status 0 within the timeout.
 
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "eq/check/stream_process.hpp"
 #include "eq/io/frame.hpp"
 #include "eq/score/scorer.hpp"
 
@@ -26,6 +35,7 @@ struct ScorerCommand {
   double timeout_seconds = 10.0;
   bool activations = false;
   io::Format format = io::Format::png;
+  bool stream = false;
 };
 
 class CommandScorer : public Scorer {
@@ -36,11 +46,22 @@ class CommandScorer : public Scorer {
   // "command:ARGV0".
   std::string name() const override;
   std::vector<double> score(const Orbit& orbit) override;
+  // Orbits scored by the command.
   int runs() const { return m_runs; }
+  // Ends a stream (see above); does nothing for a one-shot scorer or one never started.
+  void finish();
+  // Times the command was started.
+  int starts() const { return m_starts; }
 
  private:
+  // The command's output for the orbit's frames `stream`; `said` is set to what its stderr
+  // said, for messages.
+  std::string ask(std::string stream, int frames, std::string& said);
+
   ScorerCommand m_command;
+  std::unique_ptr<StreamProcess> m_process;
   int m_runs = 0;
+  int m_starts = 0;
 };
 
 }  // namespace eq::check

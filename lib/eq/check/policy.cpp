@@ -38,18 +38,40 @@ std::string cache_key(const cv::Mat& image) {
   return key;
 }
 
-// A short printable excerpt of untrusted output, for a message.
-std::string excerpt(std::string text) {
-  text.erase(text.find_last_not_of(" \t\r\n") + 1);
-  std::string out;
-  for (char c : text.substr(0, 60))
-    out += (c >= 32 && c < 127) ? c : '?';
-  return "\"" + out + (text.size() > 60 ? "...\"" : "\"");
+// `image` in the policy format, for the policy.
+std::string encode_for_policy(const cv::Mat& image, io::Format format, const std::string& context) {
+  io::WriteOptions write;
+  write.format = format;
+  try {
+    return io::encode(image, write);
+  } catch (const Error& e) {
+    throw Error("cannot give the policy " + context + " as " + io::to_string(format) + ": " +
+                e.what());
+  }
+}
+
+std::string instruction_variable(const PolicyCommand& command) {
+  return command.instruction ? "EQ_INSTRUCTION=" + *command.instruction : "EQ_INSTRUCTION";
+}
+
+// `text`, the policy's answer on `context`, as one JSON document; `said` is what its stderr
+// said, for the message.
+nlohmann::ordered_json parse_action(const std::string& text, const std::string& who,
+                                    const std::string& context, const std::string& said) {
+  const auto begin = text.find_first_not_of(" \t\r\n");
+  if (begin == std::string::npos)
+    throw Error(who + " printed no action on " + context + said);
+  check_json_limits(text, who + " printed an action on " + context + " that");
+  nlohmann::ordered_json action = nlohmann::ordered_json::parse(text, nullptr, false);
+  if (action.is_discarded()) {
+    throw Error(who + " printed " + excerpt(text.substr(begin)) + " on " + context +
+                ", which is not one JSON document" + said);
+  }
+  return action;
 }
 
 std::string with_stderr(const ProcessResult& result) {
-  const std::string line = result.first_error_line();
-  return line.empty() ? " (nothing on stderr)" : "; its stderr says: " + line;
+  return stderr_says(result.first_error_line());
 }
 
 }  // namespace
@@ -71,7 +93,8 @@ void check_command(const std::vector<std::string>& argv, io::Format format, doub
   }
 }
 
-CommandPolicy::CommandPolicy(PolicyCommand command) : m_command(std::move(command)) {
+CommandPolicy::CommandPolicy(PolicyCommand command)
+    : CachingPolicy(command.cache), m_command(std::move(command)) {
   check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "policy");
   m_uses_file = std::find(m_command.argv.begin() + 1, m_command.argv.end(), kImagePlaceholder) !=
                 m_command.argv.end();
@@ -97,39 +120,33 @@ const std::string& CommandPolicy::temporary_path() {
   return m_temporary_file;
 }
 
-nlohmann::ordered_json CommandPolicy::act(const cv::Mat& image, const std::string& context) {
-  if (!m_command.cache)
+nlohmann::ordered_json CachingPolicy::act(const cv::Mat& image, const std::string& context) {
+  if (!m_cache_on) {
+    ++m_runs;
     return run(image, context);
+  }
   std::string key = cache_key(image);
   if (auto hit = m_cache.find(key); hit != m_cache.end()) {
     ++m_cache_hits;
     return hit->second;
   }
+  ++m_runs;
   nlohmann::ordered_json action = run(image, context);
   m_cache.emplace(std::move(key), action);
   return action;
 }
 
-void CommandPolicy::forget() {
+void CachingPolicy::forget() {
   m_cache.clear();
 }
 
 nlohmann::ordered_json CommandPolicy::run(const cv::Mat& image, const std::string& context) {
-  io::WriteOptions write;
-  write.format = m_command.format;
-  std::string encoded;
-  try {
-    encoded = io::encode(image, write);
-  } catch (const Error& e) {
-    throw Error("cannot give the policy " + context + " as " + io::to_string(m_command.format) +
-                ": " + e.what());
-  }
+  std::string encoded = encode_for_policy(image, m_command.format, context);
 
   ProcessOptions options;
   options.timeout_seconds = m_command.timeout_seconds;
   options.max_output = kMaxActionBytes;
-  options.environment.push_back(m_command.instruction ? "EQ_INSTRUCTION=" + *m_command.instruction
-                                                      : "EQ_INSTRUCTION");
+  options.environment.push_back(instruction_variable(m_command));
   std::vector<std::string> argv = m_command.argv;
   if (m_uses_file) {
     const std::string& path = temporary_path();
@@ -143,23 +160,46 @@ nlohmann::ordered_json CommandPolicy::run(const cv::Mat& image, const std::strin
     options.input = std::move(encoded);
   }
 
-  ++m_runs;
   const ProcessResult result = run_process(argv, options);
   const std::string who = "the policy " + quote(m_command.argv[0]);
   if (!result.succeeded()) {
     throw Error(who + " " + result.describe(options) + " on " + context + with_stderr(result));
   }
-  const auto begin = result.output.find_first_not_of(" \t\r\n");
-  if (begin == std::string::npos) {
-    throw Error(who + " printed no action on " + context + with_stderr(result));
+  return parse_action(result.output, who, context, with_stderr(result));
+}
+
+StreamPolicy::StreamPolicy(PolicyCommand command)
+    : CachingPolicy(command.cache), m_command(std::move(command)) {
+  check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "policy");
+  if (std::find(m_command.argv.begin() + 1, m_command.argv.end(), kImagePlaceholder) !=
+      m_command.argv.end()) {
+    throw UsageError("--stream gives the policy its frames on standard input: drop the \"" +
+                     std::string(kImagePlaceholder) + "\" argument");
   }
-  check_json_limits(result.output, who + " printed an action on " + context + " that");
-  nlohmann::ordered_json action = nlohmann::ordered_json::parse(result.output, nullptr, false);
-  if (action.is_discarded()) {
-    throw Error(who + " printed " + excerpt(result.output.substr(begin)) + " on " + context +
-                ", which is not one JSON document" + with_stderr(result));
+}
+
+StreamPolicy::~StreamPolicy() = default;
+
+void StreamPolicy::finish() {
+  if (m_process)
+    m_process->finish();
+}
+
+nlohmann::ordered_json StreamPolicy::run(const cv::Mat& image, const std::string& context) {
+  const std::string frame = encode_for_policy(image, m_command.format, context);
+  const std::string who = "the policy " + quote(m_command.argv[0]);
+  if (!m_process) {
+    StreamOptions options;
+    options.timeout_seconds = m_command.timeout_seconds;
+    options.max_line = kMaxActionBytes;
+    options.environment.push_back(instruction_variable(m_command));
+    m_process = std::make_unique<StreamProcess>(m_command.argv, options, who);
+    ++m_starts;
   }
-  return action;
+  const std::string where =
+      "frame " + std::to_string(m_process->exchanges() + 1) + " (" + context + ")";
+  const std::string line = m_process->exchange(frame, where);
+  return parse_action(line, who, where, stderr_says(m_process->first_error_line()));
 }
 
 }  // namespace eq::check

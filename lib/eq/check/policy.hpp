@@ -25,11 +25,13 @@
 // Pixel coordinates in the action are those of the image the policy was given.
 
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
+#include "eq/check/stream_process.hpp"
 #include "eq/check/subprocess.hpp"
 #include "eq/io/frame.hpp"
 
@@ -67,7 +69,28 @@ class Policy {
   virtual int cache_hits() const { return 0; }  // answers given from memory
 };
 
-class CommandPolicy : public Policy {
+// The cache of the protocol: answers by image content (type, size and bytes) within one orbit,
+// around run(), which derived classes define. With `cache` false every act() is a run().
+class CachingPolicy : public Policy {
+ public:
+  nlohmann::ordered_json act(const cv::Mat& image, const std::string& context) override;
+  void forget() override;
+  int runs() const override { return m_runs; }
+  int cache_hits() const override { return m_cache_hits; }
+
+ protected:
+  explicit CachingPolicy(bool cache) : m_cache_on(cache) {}
+  // Asks the policy itself; counted in runs().
+  virtual nlohmann::ordered_json run(const cv::Mat& image, const std::string& context) = 0;
+
+ private:
+  bool m_cache_on;
+  int m_runs = 0;
+  int m_cache_hits = 0;
+  std::map<std::string, nlohmann::ordered_json> m_cache;
+};
+
+class CommandPolicy : public CachingPolicy {
  public:
   // Throws eq::UsageError for an empty command, a format the protocol does not carry, or a
   // timeout outside (0, kMaxTimeoutSeconds].
@@ -76,25 +99,50 @@ class CommandPolicy : public Policy {
   CommandPolicy(const CommandPolicy&) = delete;
   CommandPolicy& operator=(const CommandPolicy&) = delete;
 
-  // See the protocol above.
-  nlohmann::ordered_json act(const cv::Mat& image, const std::string& context) override;
-  void forget() override;
-  int runs() const override { return m_runs; }
-  int cache_hits() const override { return m_cache_hits; }
   const PolicyCommand& command() const { return m_command; }
 
  private:
-  nlohmann::ordered_json run(const cv::Mat& image, const std::string& context);
+  // One run of the command (the protocol above).
+  nlohmann::ordered_json run(const cv::Mat& image, const std::string& context) override;
   const std::string& temporary_path();
 
   PolicyCommand m_command;
   bool m_uses_file = false;
   std::string m_temporary_dir;
   std::string m_temporary_file;
-  int m_runs = 0;
-  int m_cache_hits = 0;
-  // Answers by image content: the key is type, size and bytes.
-  std::map<std::string, nlohmann::ordered_json> m_cache;
+};
+
+// A persistent policy (eq-check policy --stream): the command is started once, at the first
+// image it is given, and speaks the stream protocol (stream_process.hpp): every image it is
+// given is one frame on its stdin, in the policy format, one after another, and its answer is
+// one JSON document on one line of its stdout. EQ_INSTRUCTION is set (or removed) as for
+// CommandPolicy, once for the whole run. timeout_seconds bounds each frame's answer and the
+// exit at the end. The cache works as for CommandPolicy: a remembered image is not sent again.
+// Trouble (a timeout, a crash, an extra or missing line, a line that is not one JSON document)
+// is an eq::Error naming the frame's number in the stream and the context ("frame 7 ('x.png'
+// turned by element 3 (270 deg))"); the process group is then killed. finish() ends the
+// stream: the command's stdin is closed and it must exit with status 0 within the timeout.
+// The destructor kills a command that was not finished.
+class StreamPolicy : public CachingPolicy {
+ public:
+  // Throws eq::UsageError as CommandPolicy does, and for a "{}" argument (the frames are on
+  // stdin).
+  explicit StreamPolicy(PolicyCommand command);
+  ~StreamPolicy() override;
+  StreamPolicy(const StreamPolicy&) = delete;
+  StreamPolicy& operator=(const StreamPolicy&) = delete;
+
+  // Closes the stream (see above); does nothing when the command was never started.
+  void finish();
+  // Times the command was started: 0 before the first image, then 1.
+  int starts() const { return m_starts; }
+
+ private:
+  nlohmann::ordered_json run(const cv::Mat& image, const std::string& context) override;
+
+  PolicyCommand m_command;
+  std::unique_ptr<StreamProcess> m_process;
+  int m_starts = 0;
 };
 
 }  // namespace eq::check

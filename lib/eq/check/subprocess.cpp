@@ -21,24 +21,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Ignores SIGPIPE while it lives, so that a child that stops reading its stdin makes our write
-// fail with EPIPE instead of killing us.
-class IgnoreSigpipe {
- public:
-  IgnoreSigpipe() {
-    struct sigaction ignore {};
-    ignore.sa_handler = SIG_IGN;
-    sigemptyset(&ignore.sa_mask);
-    sigaction(SIGPIPE, &ignore, &m_saved);
-  }
-  ~IgnoreSigpipe() { sigaction(SIGPIPE, &m_saved, nullptr); }
-  IgnoreSigpipe(const IgnoreSigpipe&) = delete;
-  IgnoreSigpipe& operator=(const IgnoreSigpipe&) = delete;
-
- private:
-  struct sigaction m_saved {};
-};
-
 class Fd {
  public:
   Fd() = default;
@@ -56,6 +38,11 @@ class Fd {
   void reset(int fd) {
     close();
     m_fd = fd;
+  }
+  int release() {
+    const int fd = m_fd;
+    m_fd = -1;
+    return fd;
   }
 
  private:
@@ -125,29 +112,19 @@ std::vector<char*> pointers(std::vector<std::string>& strings) {
   _exit(127);
 }
 
-// Appends what `fd` has to `sink`, keeping at most `keep` bytes; false at end of file.
-bool drain(int fd, std::string& sink, std::size_t keep, bool& overflow) {
-  char buffer[65536];
-  for (;;) {
-    const ssize_t n = ::read(fd, buffer, sizeof buffer);
-    if (n > 0) {
-      const std::size_t room = sink.size() < keep ? keep - sink.size() : 0;
-      sink.append(buffer, std::min<std::size_t>(room, static_cast<std::size_t>(n)));
-      if (static_cast<std::size_t>(n) > room)
-        overflow = true;
-      continue;
-    }
-    if (n == 0)
-      return false;
-    if (errno == EINTR)
-      continue;
-    if (errno == EAGAIN || errno == EWOULDBLOCK)
-      return true;
-    return false;  // a read error ends the stream like EOF
-  }
+}  // namespace
+
+std::string stderr_says(const std::string& first_line) {
+  return first_line.empty() ? " (nothing on stderr)" : "; its stderr says: " + first_line;
 }
 
-}  // namespace
+std::string excerpt(std::string text) {
+  text.erase(text.find_last_not_of(" \t\r\n") + 1);
+  std::string out;
+  for (char c : text.substr(0, 60))
+    out += (c >= 32 && c < 127) ? c : '?';
+  return "\"" + out + (text.size() > 60 ? "...\"" : "\"");
+}
 
 std::string ProcessResult::first_error_line() const {
   std::istringstream lines(error);
@@ -189,17 +166,45 @@ std::string ProcessResult::describe(const ProcessOptions& options) const {
   return out.str();
 }
 
-ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOptions& options) {
+IgnoreSigpipe::IgnoreSigpipe() {
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGPIPE, &ignore, &m_saved);
+}
+
+IgnoreSigpipe::~IgnoreSigpipe() {
+  sigaction(SIGPIPE, &m_saved, nullptr);
+}
+
+bool drain_available(int fd, std::string& sink, std::size_t keep, bool& overflow) {
+  char buffer[65536];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n > 0) {
+      const std::size_t room = sink.size() < keep ? keep - sink.size() : 0;
+      sink.append(buffer, std::min<std::size_t>(room, static_cast<std::size_t>(n)));
+      if (static_cast<std::size_t>(n) > room)
+        overflow = true;
+      continue;
+    }
+    if (n == 0)
+      return false;
+    if (errno == EINTR)
+      continue;
+    if (errno == EAGAIN || errno == EWOULDBLOCK)
+      return true;
+    return false;  // a read error ends the stream like EOF
+  }
+}
+
+ChildPipes start_child(const std::vector<std::string>& argv,
+                       const std::vector<std::string>& environment, bool pipe_stdin) {
   if (argv.empty())
     throw Error("no command to run");
-  IgnoreSigpipe ignore_sigpipe;
-  const auto start = Clock::now();
-  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
-                                    std::chrono::duration<double>(options.timeout_seconds));
-
   Pipe in, out, err, report;
   Fd null_in;
-  if (options.input) {
+  if (pipe_stdin) {
     make_pipe(in);
   } else {
     null_in.reset(::open("/dev/null", O_RDONLY | O_CLOEXEC));
@@ -211,7 +216,7 @@ ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOpt
   make_pipe(report);
 
   std::vector<std::string> args = argv;
-  std::vector<std::string> env = child_environment(options.environment);
+  std::vector<std::string> env = child_environment(environment);
   std::vector<char*> arg_ptrs = pointers(args);
   std::vector<char*> env_ptrs = pointers(env);
 
@@ -219,7 +224,7 @@ ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOpt
   if (pid < 0)
     throw Error(std::string("cannot fork: ") + std::strerror(errno));
   if (pid == 0) {
-    exec_child(arg_ptrs.data(), env_ptrs.data(), options.input ? in.read.get() : null_in.get(),
+    exec_child(arg_ptrs.data(), env_ptrs.data(), pipe_stdin ? in.read.get() : null_in.get(),
                out.write.get(), err.write.get(), report.write.get());
   }
   setpgid(pid, pid);  // also in the child; whichever runs first wins the race
@@ -241,13 +246,34 @@ ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOpt
     }
     throw Error("cannot run " + quote(argv[0]) + ": " + std::strerror(exec_errno));
   }
+  ChildPipes child;
+  child.pid = pid;
+  child.in = in.write.release();
+  child.out = out.read.release();
+  child.err = err.read.release();
+  if (child.in >= 0)
+    set_nonblocking(child.in);
+  set_nonblocking(child.out);
+  set_nonblocking(child.err);
+  return child;
+}
+
+ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOptions& options) {
+  if (argv.empty())
+    throw Error("no command to run");
+  IgnoreSigpipe ignore_sigpipe;
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(options.timeout_seconds));
+  const ChildPipes child = start_child(argv, options.environment, options.input.has_value());
+  const pid_t pid = child.pid;
+  Pipe in, out, err;
+  in.write.reset(child.in);
+  out.read.reset(child.out);
+  err.read.reset(child.err);
 
   ProcessResult result;
   std::size_t written = 0;
-  if (options.input)
-    set_nonblocking(in.write.get());
-  set_nonblocking(out.read.get());
-  set_nonblocking(err.read.get());
   bool killed = false;
   bool reaped = false;
   int status = 0;
@@ -295,13 +321,13 @@ ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOpt
         }
       } else if (p.fd == out.read.get()) {
         bool overflow = false;
-        if (!drain(p.fd, result.output, options.max_output, overflow))
+        if (!drain_available(p.fd, result.output, options.max_output, overflow))
           out.read.close();
         if (overflow)
           kill_group(ProcessResult::End::output_limit);
       } else if (p.fd == err.read.get()) {
         bool overflow = false;
-        if (!drain(p.fd, result.error, options.max_error, overflow))
+        if (!drain_available(p.fd, result.error, options.max_error, overflow))
           err.read.close();
       }
     }

@@ -12,6 +12,9 @@
 // or execvp fails: "cannot run 'cmd': No such file or directory"); every way a started command
 // can end is a value (ProcessResult), for the caller to judge.
 
+#include <signal.h>
+
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,5 +55,47 @@ struct ProcessResult {
 
 // Runs `argv` (argv[0] is looked up in PATH as execvp does). `argv` must not be empty.
 ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOptions& options);
+
+// A short printable excerpt of untrusted output, for a message: at most 60 bytes, trailing
+// whitespace removed, bytes outside printable ASCII shown as '?', in double quotes.
+std::string excerpt(std::string text);
+
+// "; its stderr says: LINE", or " (nothing on stderr)" when `first_line` is empty: the end of
+// a message about a child.
+std::string stderr_says(const std::string& first_line);
+
+// The pieces run_process() is made of, for a child that lives longer (stream_process.hpp).
+
+// A started child: it leads its own process group; the parent's ends of its pipes are
+// close-on-exec and non-blocking. `in` is -1 when its stdin is /dev/null.
+struct ChildPipes {
+  int pid = -1;
+  int in = -1;
+  int out = -1;
+  int err = -1;
+};
+
+// Starts `argv` with the environment changes of ProcessOptions::environment, stdin a pipe
+// (`pipe_stdin`) or /dev/null. Throws eq::Error when it cannot be started ("cannot run 'cmd':
+// No such file or directory"); the caller owns the pipes and must reap the child.
+ChildPipes start_child(const std::vector<std::string>& argv,
+                       const std::vector<std::string>& environment, bool pipe_stdin);
+
+// Appends what the non-blocking `fd` has now to `sink`, keeping at most `keep` bytes of it (the
+// rest is read and dropped, and sets `overflow`). False at end of file or on a read error.
+bool drain_available(int fd, std::string& sink, std::size_t keep, bool& overflow);
+
+// Ignores SIGPIPE while it lives, so that a child that stops reading its stdin makes our write
+// fail with EPIPE instead of killing us.
+class IgnoreSigpipe {
+ public:
+  IgnoreSigpipe();
+  ~IgnoreSigpipe();
+  IgnoreSigpipe(const IgnoreSigpipe&) = delete;
+  IgnoreSigpipe& operator=(const IgnoreSigpipe&) = delete;
+
+ private:
+  struct ::sigaction m_saved {};
+};
 
 }  // namespace eq::check
