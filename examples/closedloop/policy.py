@@ -22,7 +22,8 @@ step time is the cost of the stream itself.
 
 To test what reads its answers, it can misbehave on purpose at frame N (1-based; each option
 may be repeated):
-  --extra-line-at N       print the answer to frame N twice
+  --extra-line-at N       print the answer to frame N twice (in one write: the lines arrive
+                          together)
   --no-line-at N          print nothing for frame N (and carry on with frame N+1)
   --garbage-at N          print a line that is not JSON for frame N
   --crash-at N[:HOW]      after reading frame N, die without answering: HOW is an exit status
@@ -123,10 +124,8 @@ def main(argv=None):
             if n in args.garbage_at:
                 out.write("this is not JSON, frame %d\n" % n)
             else:
-                line = eqstream.action_line(act(frame))
-                out.write(line + "\n")
-                if n in args.extra_line_at:
-                    out.write(line + "\n")
+                line = eqstream.action_line(act(frame)) + "\n"
+                out.write(line * 2 if n in args.extra_line_at else line)
             out.flush()
     except eqstream.StreamError as e:
         print("policy.py: %s" % e, file=sys.stderr)

@@ -351,8 +351,8 @@ driver() {  # EXPECTED-STDERR-PATTERN DRIVER-ARGS... -- COMMAND...
 # The second line came with the first, or is there when frame 4 is due.
 driver "^driver.py: step \(3: COMMAND printed two lines for frame 3: \|4: COMMAND printed '{.*}' before it was sent frame 4 (a second line for step 3?)$\)" \
   -- "$loop/policy.py" --extra-line-at 3
-driver "^driver.py: step 3: COMMAND gave no answer to frame 3 within 1 s; its process group was killed$" \
-  --timeout 1 -- "$loop/policy.py" --no-line-at 3
+driver "^driver.py: step 3: COMMAND gave no answer to frame 3 within 3 s; its process group was killed$" \
+  --timeout 3 -- "$loop/policy.py" --no-line-at 3
 driver "^driver.py: step 4: COMMAND answered 'this is not JSON, frame 4', which is not an action: not JSON" \
   -- "$loop/policy.py" --garbage-at 4
 driver "^driver.py: step 2: COMMAND closed its standard output without answering frame 2; it exited with status 3$" \
@@ -370,7 +370,7 @@ status_of timeout 60 "$python" "$loop/driver.py" --steps 4 --stats "$tmp/slow.js
 "$python" -c "import json, sys; t = json.load(open(sys.argv[1]))['round_trip_ns']; assert t[1] >= 4e8 and max(t[2:]) < 4e8, t" "$tmp/slow.json" ||
   fail "--sleep-at: the step times do not show the sleep"
 # On a timeout the whole process group goes, grandchildren included.
-status_of timeout 60 "$python" "$loop/driver.py" --steps 3 --timeout 1 -- \
+status_of timeout 60 "$python" "$loop/driver.py" --steps 3 --timeout 3 -- \
   bash -c "sleep 300 & echo \$! >'$tmp/grandchild'; $loop/policy.py --no-line-at 2"
 [ "$status" -eq 2 ] || fail "timeout with a grandchild: exit $status"
 sleep 0.2

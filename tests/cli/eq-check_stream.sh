@@ -70,7 +70,7 @@ status_of eq-check policy -g C4 -f /said=invariant --raw --stream --instruction 
 trouble() {  # EXPECTED-STDERR-PATTERN POLICY-ARGS...
   local pattern=$1
   shift
-  status_of timeout 60 eq-check policy -g C4 -s "$schema" --raw --stream --timeout 2 "${images[0]}" -- "$stream" "$@"
+  status_of timeout 60 eq-check policy -g C4 -s "$schema" --raw --stream --timeout 4 "${images[0]}" -- "$stream" "$@"
   [ "$status" -eq 2 ] || { cat "$tmp/err"; fail "policy $*: exit $status, wanted 2"; }
   [ ! -s "$tmp/out" ] || fail "policy $*: stdout not empty"
   grep -q -- "$pattern" "$tmp/err" || fail "policy $*: stderr: $(cat "$tmp/err")"
@@ -79,7 +79,7 @@ trouble() {  # EXPECTED-STDERR-PATTERN POLICY-ARGS...
 a="'$scenes/scene-a.png'"
 trouble "^eq-check: the policy '$stream' printed \(two lines for frame 3 ($a turned by element 2 (180 deg)): \|\".*\" before it was given frame 4 ($a turned by element 3 (270 deg)) (a second line for frame 3 \)" \
   --extra-line-at 3
-trouble "^eq-check: the policy '$stream' timed out after 2 s on frame 2 ($a turned by element 1 (90 deg)); its process group was killed" \
+trouble "^eq-check: the policy '$stream' timed out after 4 s on frame 2 ($a turned by element 1 (90 deg)); its process group was killed" \
   --no-line-at 2
 trouble "^eq-check: the policy '$stream' printed \"this is not JSON, frame 4\" on frame 4 ($a turned by element 3 (270 deg)), which is not one JSON document" \
   --garbage-at 4

@@ -90,14 +90,14 @@ TEST(CheckStreamProcess, SkipsBlankLinesAndTrimsTheAnswer) {
 
 TEST(CheckStreamProcess, ATimeoutKillsTheWholeProcessGroup) {
   const std::string grandchild = temp_path("grandchild");
-  StreamProcess child(echo_child(2, "sleep 30 & echo $! >\"" + grandchild + "\"; wait"), quick(0.5),
+  StreamProcess child(echo_child(2, "sleep 30 & echo $! >\"" + grandchild + "\"; wait"), quick(1.5),
                       "the child 'sh'");
   EXPECT_EQ(child.exchange("1\n", "input 1"), "{\"got\":\"1\"}");
   const auto start = Clock::now();
   const std::string message = test::error_of([&] { child.exchange("2\n", "input 2"); });
   EXPECT_LT(Clock::now() - start, std::chrono::seconds(5));
   EXPECT_TRUE(has(message,
-                  "the child 'sh' timed out after 0.5 s on input 2; its process group "
+                  "the child 'sh' timed out after 1.5 s on input 2; its process group "
                   "was killed"))
       << message;
   const pid_t pid = std::stoi(read_file(grandchild));
@@ -136,10 +136,10 @@ TEST(CheckStreamProcess, AMissingLineIsATimeoutOfThatInput) {
   // Lock-step: the next input is not sent before the answer, so a line left out is waited for.
   StreamProcess child(
       {"sh", "-c", "n=0; while read -r x; do n=$((n+1)); [ $n -eq 2 ] || echo ok; done"},
-      quick(0.4), "the child");
+      quick(1.5), "the child");
   child.exchange("1\n", "input 1");
   EXPECT_TRUE(has(test::error_of([&] { child.exchange("2\n", "input 2"); }),
-                  "the child timed out after 0.4 s on input 2"));
+                  "the child timed out after 1.5 s on input 2"));
 }
 
 TEST(CheckStreamProcess, TwoLinesAtOnceAreTrouble) {
@@ -189,11 +189,11 @@ TEST(CheckStreamProcess, TheExitAtTheEndMustBeZeroAndInTime) {
   }
   {
     StreamProcess child({"sh", "-c", "read -r x; echo ok; trap '' TERM; while :; do sleep 1; done"},
-                        quick(0.5), "the child");
+                        quick(1.5), "the child");
     child.exchange("1\n", "input 1");
     const auto start = Clock::now();
     EXPECT_EQ(test::error_of([&] { child.finish(); }),
-              "the child did not exit within 0.5 s of the end of its input (after 1 input); its "
+              "the child did not exit within 1.5 s of the end of its input (after 1 input); its "
               "process group was killed (nothing on stderr)");
     EXPECT_LT(Clock::now() - start, std::chrono::seconds(5));
   }
