@@ -73,6 +73,7 @@ endif()
 # Plug-ins: shared objects loaded with dlopen only when a tool needs them, so that a tool pays
 # for imgcodecs or dnn (and their ~140 shared libraries) only when it uses them.
 file(GLOB EQ_PLUGIN_SOURCES CONFIGURE_DEPENDS lib/eq/plugin/*.cpp)
+list(FILTER EQ_PLUGIN_SOURCES EXCLUDE REGEX "/eq_torch\\.cpp$")
 foreach(src ${EQ_PLUGIN_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_library(${name} MODULE ${src})
@@ -84,6 +85,31 @@ foreach(src ${EQ_PLUGIN_SOURCES})
   install(TARGETS ${name} LIBRARY DESTINATION ${EQ_PLUGIN_DIR})
   list(APPEND EQ_PLUGINS ${name})
 endforeach()
+
+# The TorchScript plug-in, eq_torch.so: libtorch (Debian's libtorch-dev) behind torch_abi.hpp.
+# Optional: without libtorch (or with EQ_TORCH=OFF) it is not built, torchscript: scorers say so
+# and their tests exit 77. Left out of the sanitizer build: libtorch is not instrumented, its
+# OpenMP pool and static state give LeakSanitizer reports that are not ours, and its headers
+# would double the build's time for one translation unit.
+set(EQ_TORCH AUTO CACHE STRING "Build the TorchScript plug-in: AUTO (when libtorch is found), ON or OFF")
+if(NOT EQ_TORCH STREQUAL "OFF" AND NOT EQ_SANITIZE)
+  find_package(Torch QUIET)
+  if(Torch_FOUND)
+    add_library(eq_torch MODULE lib/eq/plugin/eq_torch.cpp)
+    set_target_properties(eq_torch PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/plugins")
+    target_include_directories(eq_torch PRIVATE lib)
+    # libtorch's headers are not -Wshadow/-Wconversion clean: they are system headers here.
+    target_include_directories(eq_torch SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+    target_link_libraries(eq_torch PRIVATE eq_warnings ${TORCH_LIBRARIES})
+    install(TARGETS eq_torch LIBRARY DESTINATION ${EQ_PLUGIN_DIR})
+    list(APPEND EQ_PLUGINS eq_torch)
+    message(STATUS "TorchScript plug-in: built (libtorch ${Torch_VERSION})")
+  elseif(EQ_TORCH STREQUAL "ON")
+    message(FATAL_ERROR "EQ_TORCH=ON but libtorch was not found (install libtorch-dev)")
+  else()
+    message(STATUS "TorchScript plug-in: not built (libtorch not found; apt-get install libtorch-dev)")
+  endif()
+endif()
 
 # One binary per tools/eq-*.cpp, each linking only eqlib (OpenCV core; no imgproc, imgcodecs or
 # dnn). eq-check alone links imgproc, for the text and marks of its contact sheets: it is an

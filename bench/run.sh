@@ -8,7 +8,8 @@
 # threads; the ONNX CNN scorer on Fashion-MNIST digits (examples/fashion-mnist/cnn.onnx, when
 # it is there) and on the 224x224 photo streams (a small seeded CNN that bench/make_cnn.py
 # writes into the work folder, when python3-torch is there); RSS at 100 and 100,000 frames; and
-# the 2-thread speed-up in alternating runs beside what 2 cores give (two 1-thread copies).
+# the 2-thread speed-up in alternating runs beside what 2 cores give (two 1-thread copies); the
+# e2cnn-like group network (bench/group_cnn.py) as TorchScript and ONNX beside torch and cv2.dnn.
 # Columns: eq-canon; the floor (decode + encode alone, same reader and encoder: eq_floor, or
 # eq-canon -g C1 for records); bench/reference.py (numpy + OpenCV's Python module; for the
 # 224x224 CNN rows, "py=cv2.dnn" runs the same ONNX file with cv2.dnn and "py=torch" the same
@@ -154,6 +155,61 @@ else
         p=$(median_seconds "'$py' '$here/reference.py' cnn '$work/$stream' /dev/null /dev/null '$work/cnn224.onnx' $kind '$work/cnn224.json' -j $j 2>/dev/null")
         row "$stream ($n), -j $j, py=$([ $kind = dnn ] && echo cv2.dnn || echo torch)" "$n" "$bytes" "$c" "" "$p"
       done
+    done
+  done
+fi
+
+# Group networks (issue 15): the e2cnn-like network of bench/group_cnn.py (three 5x5 layers of
+# 8 regular fields, C4 and C8), fed at 64x64 and at the 224x224 canvas, one forward pass of the
+# canvas per frame. Per-frame milliseconds, start-up and load excluded: eq-score's are
+# (time of N frames - time of 1 frame) / (N - 1), whole processes; group_cnn.py time's are the
+# median over frames of canvas + pre-processing + forward pass, decoding excluded, with torch
+# (torch.jit.load of the same .pt file) and cv2.dnn (the same .onnx file). "-j 2" is two
+# eq-score workers of one intra-op thread each (2 frames at once; ms per frame of throughput)
+# against torch and cv2.dnn on 2 intra-op threads. The load column: eq-score's first frame
+# minus the built-in scorer's (plug-in, model, probe and one frame) against torch.jit.load /
+# readNetFromONNX alone.
+if ! "$py" -c 'import torch' 2>/dev/null; then
+  echo "(no group network rows: python3-torch is not importable)"
+elif [ ! -f "$build/plugins/eq_torch.so" ]; then
+  echo "(no group network rows: the TorchScript plug-in $build/plugins/eq_torch.so was not built)"
+else
+  score="$build/eq-score"
+  "$py" "$here/group_cnn.py" make "$work/group" 2>/dev/null
+  "$py" - "$work/photos224.pam" "$work/group" <<'PY'
+import sys
+data = open(sys.argv[1], "rb").read()
+frames, pos = [], 0
+while pos < len(data):
+    end = data.index(b"ENDHDR\n", pos) + 7
+    head = dict(l.split(b" ", 1) for l in data[pos:end].split(b"\n")[1:-2])
+    end += int(head[b"WIDTH"]) * int(head[b"HEIGHT"]) * int(head[b"DEPTH"])
+    frames.append(data[pos:end])
+    pos = end
+for name, n in (("one", 1), ("many64", 24), ("many224", 6)):
+    with open(f"{sys.argv[2]}/{name}.pam", "wb") as f:
+        f.write(b"".join((frames * 24)[:n]))
+PY
+  printf '%-34s %9s %9s %9s %9s %8s %8s\n' "group network, ms per frame" "eq ts" "eq onnx" "torch" "cv2.dnn" "ts/torch" "load ts/torch"
+  base1=$(median_seconds "'$score' '$work/group/one.pam'")
+  for net in e2c4_64 e2c8_64 e2c4_canvas e2c8_canvas; do
+    many=$work/group/$([ "${net#*_}" = 64 ] && echo many64 || echo many224).pam
+    n=$([ "${net#*_}" = 64 ] && echo 24 || echo 6)
+    for j in 1 2; do
+      eq_ms() {  # SCORER: per-frame ms of eq-score -j $j
+        local t1 tn
+        t1=$(median_seconds "'$score' -j $j -m '$1' '$work/group/one.pam'")
+        tn=$(median_seconds "'$score' -j $j -m '$1' '$many'")
+        awk -v a="$t1" -v b="$tn" -v n="$n" 'BEGIN {printf "%.1f", 1000 * (b - a) / (n - 1)}'
+        echo " $t1"
+      }
+      read -r ts ts1 < <(eq_ms "torchscript:$work/group/$net.pt:$work/group/$net.json")
+      read -r ox ox1 < <(eq_ms "onnx:$work/group/$net.onnx:$work/group/$net.json")
+      read -r _ tload _ tms < <("$py" "$here/group_cnn.py" time "$many" "$work/group/$net.pt" "$work/group/$net.json" "$j" 2>/dev/null)
+      read -r _ dload _ dms < <("$py" "$here/group_cnn.py" time "$many" "$work/group/$net.onnx" "$work/group/$net.json" "$j" 2>/dev/null)
+      load=$(awk -v a="$ts1" -v b="$base1" 'BEGIN {printf "%.0f", 1000 * (a - b)}')
+      printf '%-34s %9s %9s %9.1f %9.1f %7.2fx %4s/%.0f ms\n' "$net (C${net:3:1}), -j $j" "$ts" "$ox" "$tms" "$dms" \
+        "$(awk -v a="$ts" -v b="$tms" 'BEGIN {print a / b}')" "$load" "$tload"
     done
   done
 fi

@@ -104,4 +104,15 @@ TransformRecord canonicalize(const Orbit& orbit, const std::vector<double>& scor
   return record;
 }
 
+double effective_tie_tolerance(const Scorer& scorer, const std::vector<double>& scores,
+                               double requested) {
+  return std::max(requested, scorer.tie_floor(scores));
+}
+
+TransformRecord canonicalize(const Orbit& orbit, const std::vector<double>& scores,
+                             const Scorer& scorer, double requested_tolerance) {
+  return canonicalize(orbit, scores, scorer.name(),
+                      effective_tie_tolerance(scorer, scores, requested_tolerance));
+}
+
 }  // namespace eq

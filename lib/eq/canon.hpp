@@ -15,6 +15,7 @@
 
 #include "eq/orbit.hpp"
 #include "eq/record.hpp"
+#include "eq/score/scorer.hpp"
 
 namespace eq {
 
@@ -37,5 +38,14 @@ Selection select_element(const Orbit& orbit, const std::vector<double>& scores,
 // The whole record for `orbit` given its scores: selection plus geometry.
 TransformRecord canonicalize(const Orbit& orbit, const std::vector<double>& scores,
                              const std::string& scorer_name, double tie_tolerance);
+
+// The tolerance that ties `scores` of `scorer`: `requested` (--tie-tolerance), raised to the
+// scorer's floor (Scorer::tie_floor: 0 for the exact built-in scorers, a few float32 ulps of
+// the scores' scale for networks). The record's tie_tolerance is this value.
+double effective_tie_tolerance(const Scorer& scorer, const std::vector<double>& scores,
+                               double requested);
+// canonicalize() with the scorer's name and effective tolerance.
+TransformRecord canonicalize(const Orbit& orbit, const std::vector<double>& scores,
+                             const Scorer& scorer, double requested_tolerance);
 
 }  // namespace eq

@@ -41,6 +41,12 @@ void ScorerOptions::add_to(CLI::App& app) {
   app.add_option("--tie-tolerance", tie_tolerance, "scores within this of the best are tied")
       ->capture_default_str();
   app.add_flag("--list-scorers", list, "list the scorers and exit");
+  app.add_option("--device", device, "where a TorchScript network runs: cpu, cuda or cuda:N")
+      ->capture_default_str();
+  app.add_option("--intra-threads", intra_threads,
+                 "threads of one forward pass of a TorchScript network (per -j worker)")
+      ->capture_default_str();
+  app.add_flag("--no-probe", no_probe, "use a network without probing it first");
 }
 
 std::unique_ptr<Scorer> ScorerOptions::make() const {
@@ -48,7 +54,15 @@ std::unique_ptr<Scorer> ScorerOptions::make() const {
     throw UsageError("--tie-tolerance must be a finite number >= 0, not " +
                      std::to_string(tie_tolerance));
   }
-  return make_scorer(scorer);
+  if (intra_threads < 1 || intra_threads > 1024) {
+    throw UsageError("--intra-threads must be between 1 and 1024, not " +
+                     std::to_string(intra_threads));
+  }
+  NetworkSettings settings;
+  settings.device = device;
+  settings.threads = intra_threads;
+  settings.probe = !no_probe;
+  return make_scorer(scorer, settings);
 }
 
 void ScorerOptions::print_list() {

@@ -9,7 +9,12 @@
 //       --disk-mask          fill everything outside the disk inscribed in the canvas
 //       --translate MODE     none (default), mass, foreground or peak: centre the input first
 //   -m, --scorer SCORER      the scorer (default moments); --list-scorers lists them
-//       --tie-tolerance T    scores within T of the best are tied (default 1e-9)
+//       --tie-tolerance T    scores within T of the best are tied (default 1e-9; a network's
+//                            floor is relative to its scores' scale: eq/score/onnx.hpp)
+//       --device DEVICE      where a TorchScript network runs: cpu (default), cuda, cuda:N
+//       --intra-threads N    threads of one forward pass of a TorchScript network (default 1,
+//                            as each -j worker runs its own)
+//       --no-probe           trust a network without probing it first (eq/score/onnx.hpp)
 //   -o, --format FORMAT      output image format (default: that of the input)
 //       --max-pixels N       refuse frames of more pixels (default 268435456)
 
@@ -41,6 +46,9 @@ struct ScorerOptions {
   std::string scorer = "moments";
   double tie_tolerance = 1e-9;
   bool list = false;
+  std::string device = "cpu";
+  int intra_threads = 1;
+  bool no_probe = false;
 
   void add_to(CLI::App& app);
   std::unique_ptr<Scorer> make() const;

@@ -61,13 +61,14 @@ done
 cat "$tmp"/turned*.png | eq-score -m "onnx:$onnx/c4_pooled.onnx:$onnx/c4_pooled.json" >"$tmp/s.jsonl"
 [ "$(wc -l <"$tmp/s.jsonl")" -eq 4 ] || fail "a stream of 4 frames did not give 4 records"
 
-# eq-check: the equivariant network passes (within float round-off), the other is caught.
+# eq-check: the equivariant network passes (within float round-off), the other is caught (the
+# probe would refuse it at once: eq-score_torchscript.sh; --no-probe lets the audit run).
 eq-check scorer -m "onnx:$onnx/c4_pooled.onnx" --tolerance 1e-4 "$tmp/photo.png" >"$tmp/ok" ||
   fail "eq-check scorer failed the equivariant network: $(cat "$tmp/ok")"
 set +e
-eq-check scorer -m "onnx:$onnx/not_equivariant.onnx" --tolerance 1e-4 "$tmp/photo.png" >"$tmp/no"
+eq-check scorer --no-probe -m "onnx:$onnx/not_equivariant.onnx" --tolerance 1e-4 "$tmp/photo.png" >"$tmp/no"
 status=$?
-eq-check canon -m "onnx:$onnx/not_equivariant.onnx" "$tmp/photo.png" >"$tmp/nocanon"
+eq-check canon --no-probe -m "onnx:$onnx/not_equivariant.onnx" "$tmp/photo.png" >"$tmp/nocanon"
 canon_status=$?
 set -e
 [ "$status" -eq 1 ] || fail "eq-check scorer: exit $status for the non-equivariant network"

@@ -25,8 +25,12 @@ std::string fixture(const std::string& name) {
   return test::source_dir() + "/tests/fixtures/onnx/" + name;
 }
 
+// not_equivariant.onnx is refused by the probe (eq/score/onnx.hpp): it runs unprobed.
 OnnxScorer scorer_for(const std::string& name) {
-  return OnnxScorer(fixture(name + ".onnx"), fixture(name + ".json"));
+  NetworkSettings settings;
+  settings.probe = name != "not_equivariant";
+  return OnnxScorer(NetworkFormat::onnx, fixture(name + ".onnx"), fixture(name + ".json"),
+                    settings);
 }
 
 const json& torch_cases() {

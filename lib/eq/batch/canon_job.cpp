@@ -120,8 +120,8 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
     if (!task.applied) {
       Scorer* scorer = scorers.empty() ? nullptr : scorers[worker].get();
       const auto scores = task.scores ? *task.scores : scorer->score(orbit);
-      record = canonicalize(orbit, scores, scorer ? scorer->name() : "external",
-                            o.scoring.tie_tolerance);
+      record = scorer ? canonicalize(orbit, scores, *scorer, o.scoring.tie_tolerance)
+                      : canonicalize(orbit, scores, "external", o.scoring.tie_tolerance);
     }
     const cv::Mat& canonical = orbit.element(record.element);
     CanonicalFrame result;
@@ -184,7 +184,7 @@ class RecordCanonicalizer {
     const Orbit orbit(first.image, m_spec);
     Scorer& scorer = *m_scorers[worker];
     const TransformRecord transform =
-        canonicalize(orbit, scorer.score(orbit), scorer.name(), m_options.scoring.tie_tolerance);
+        canonicalize(orbit, scorer.score(orbit), scorer, m_options.scoring.tie_tolerance);
 
     std::vector<EncodedImage> images;
     images.push_back(encode(orbit.element(transform.element), first.format, first_name));

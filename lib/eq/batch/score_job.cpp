@@ -55,7 +55,7 @@ int run_score(const ScoreOptions& o, std::FILE* out) {
   auto transform_of = [&](const cv::Mat& image, int worker) {
     const Orbit orbit(image, spec);
     Scorer& scorer = *scorers[worker];
-    return canonicalize(orbit, scorer.score(orbit), scorer.name(), o.scoring.tie_tolerance);
+    return canonicalize(orbit, scorer.score(orbit), scorer, o.scoring.tie_tolerance);
   };
 
   if (o.batch.records) {

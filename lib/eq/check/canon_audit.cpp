@@ -112,7 +112,7 @@ CanonImageResult audit_canonicalizer(const cv::Mat& image, const std::string& la
   result.element = base.record.element;
   result.margin = base.record.margin;
   result.input_ambiguous = base.record.ambiguous;
-  result.tied = tied_elements(base.record.scores, options.tie_tolerance);
+  result.tied = tied_elements(base.record.scores, base.record.tie_tolerance);
   if (base.record.margin)
     result.margins.push_back(*base.record.margin);
   lower_margin(result.min_margin, base.record.margin);

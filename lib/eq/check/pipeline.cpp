@@ -9,7 +9,7 @@ namespace eq::check {
 Canonicalized canonicalize_orbit(const Orbit& orbit, Scorer& scorer, double tie_tolerance) {
   const std::vector<double> scores = scorer.score(orbit);
   Canonicalized out;
-  out.record = canonicalize(orbit, scores, scorer.name(), tie_tolerance);
+  out.record = canonicalize(orbit, scores, scorer, tie_tolerance);
   out.image = orbit.element(out.record.element);
   return out;
 }

@@ -2,11 +2,14 @@
 // when a scorer runs an ONNX network.
 #include <cstdio>
 #include <exception>
+#include <mutex>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/dnn.hpp>
 #include <string>
 #include <vector>
 
 #include "eq/plugin/dnn_abi.hpp"
+#include "eq/plugin/plugin_message.hpp"
 
 namespace eq::plugin {
 
@@ -17,24 +20,8 @@ struct DnnNet {
 
 namespace {
 
-// One line: OpenCV's messages span lines and end with a newline.
-void set_message(DnnMessage* message, const std::string& text) {
-  std::string line;
-  for (const char c : text) {
-    const bool space = c == '\n' || c == '\r' || c == '\t';
-    if (space && (line.empty() || line.back() == ' ')) {
-      continue;
-    }
-    line += space ? ' ' : c;
-  }
-  while (!line.empty() && line.back() == ' ') {
-    line.pop_back();
-  }
-  std::snprintf(message->text, sizeof message->text, "%s", line.c_str());
-}
-
 void set_message(DnnMessage* message, const cv::Exception& e) {
-  set_message(message, e.err.empty() ? std::string(e.what()) : e.err);
+  ::eq::plugin::set_message(message, e.err.empty() ? std::string(e.what()) : e.err);
 }
 
 }  // namespace
@@ -47,6 +34,11 @@ __attribute__((visibility("default"))) int eq_dnn_abi_version() {
 
 __attribute__((visibility("default"))) DnnNet* eq_dnn_load(const char* path, DnnMessage* message) {
   *message = DnnMessage{};
+  // OpenCV logs its importer's failures on stderr ("[ERROR:0@0.01] ...", 3 to 6 lines) before
+  // throwing the exception that says the same: the tool's one line is made of the exception.
+  static std::once_flag quiet;
+  std::call_once(quiet,
+                 [] { cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT); });
   try {
     auto* net = new DnnNet;
     try {

@@ -41,6 +41,13 @@ std::string shape_text(const std::vector<std::int64_t>& shape) {
   return text + "]";
 }
 
+Tensor to_tensor(const plugin::DnnOutput& output) {
+  Tensor result;
+  result.shape.assign(output.shape, output.shape + output.dims);
+  result.data.assign(output.data, output.data + result.elements());
+  return result;
+}
+
 DnnNetwork::DnnNetwork(const std::string& path, const DnnPlugin& plugin)
     : m_path(path), m_net(nullptr, Free{plugin.free}) {
   if (!plugin.loaded()) {
@@ -63,10 +70,7 @@ Tensor DnnNetwork::forward(const float* input, const std::vector<std::int64_t>& 
     throw Error("the ONNX model " + quote(m_path) + " failed on an input of shape " +
                 shape_text(shape) + ": " + message.text);
   }
-  Tensor result;
-  result.shape.assign(output.shape, output.shape + output.dims);
-  result.data.assign(output.data, output.data + result.elements());
-  return result;
+  return to_tensor(output);
 }
 
 }  // namespace eq

@@ -43,20 +43,36 @@ struct Tensor {
 // "[4, 1, 28, 28]", for messages.
 std::string shape_text(const std::vector<std::int64_t>& shape);
 
+// A copy of a plug-in's output (dnn_abi.hpp).
+Tensor to_tensor(const plugin::DnnOutput& output);
+
+// A network the scorers run: an ONNX model (DnnNetwork, here) or a TorchScript model
+// (TorchNetwork, eq/score/torch_plugin.hpp). Not thread-safe.
+class Network {
+ public:
+  virtual ~Network() = default;
+  // The model's file.
+  virtual const std::string& path() const = 0;
+  // "ONNX" or "TorchScript", for messages.
+  virtual std::string format() const = 0;
+  // Runs the network on `shape` (NCHW for images) floats at `input`, and returns the output
+  // named `output_name` (the last output when empty). Throws eq::Error naming the model.
+  virtual Tensor forward(const float* input, const std::vector<std::int64_t>& shape,
+                         const std::string& output_name = "") = 0;
+};
+
 // One ONNX network. Not thread-safe; move-only.
-class DnnNetwork {
+class DnnNetwork : public Network {
  public:
   // Reads the model at `path` (cv::dnn::readNetFromONNX). Throws eq::Error naming the file:
   //   "cannot run the ONNX model 'm.onnx': the dnn plug-in eq_dnn.so was not found (...)"
   //   "cannot read the ONNX model 'm.onnx': <OpenCV's reason>"
   explicit DnnNetwork(const std::string& path, const DnnPlugin& plugin = dnn_plugin());
 
-  const std::string& path() const { return m_path; }
-
-  // Runs the network on `shape` (NCHW for images) floats at `input`, and returns the output
-  // named `output_name` (the last output when empty). Throws eq::Error naming the model.
+  const std::string& path() const override { return m_path; }
+  std::string format() const override { return "ONNX"; }
   Tensor forward(const float* input, const std::vector<std::int64_t>& shape,
-                 const std::string& output_name = "");
+                 const std::string& output_name = "") override;
 
  private:
   struct Free {

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "eq/error.hpp"
+#include "eq/score/torch_plugin.hpp"
 
 namespace eq {
 namespace {
@@ -25,11 +27,48 @@ double cosine(const float* feature, const std::vector<double>& reference) {
   return ff > 0 ? dot / std::sqrt(ff * rr) : 0.0;
 }
 
+constexpr double kFloatEpsilon = 1.0 / double(1 << 23);  // float32's ulp at 1, 2^-23
+
+std::string number_text(double x) {
+  std::ostringstream out;
+  out.precision(3);
+  out << x;
+  return out.str();
+}
+
+std::unique_ptr<Network> open_network(NetworkFormat format, const std::string& model,
+                                      const NetworkSettings& settings) {
+  if (format == NetworkFormat::torchscript) {
+    return std::make_unique<TorchNetwork>(model, settings.device, settings.threads);
+  }
+  if (settings.device != "cpu") {
+    throw Error("--device " + settings.device + ": ONNX models run on the CPU only (OpenCV " +
+                "4.6's dnn module here has no CUDA back end); use --device cpu, or a " +
+                "TorchScript model (torchscript:MODEL.pt)");
+  }
+  return std::make_unique<DnnNetwork>(model);
+}
+
+// The largest |x| of `values` (0 for none; infinity when one is not a finite number).
+double magnitude(const std::vector<double>& values) {
+  double m = 0;
+  for (const double v : values) {
+    m = std::isfinite(v) ? std::max(m, std::abs(v)) : INFINITY;
+  }
+  return m;
+}
+
+// |x - y|, infinity when either is not a finite number (a NaN must not compare as small).
+double gap(double x, double y) {
+  return std::isfinite(x) && std::isfinite(y) ? std::abs(x - y) : INFINITY;
+}
+
 }  // namespace
 
-OnnxSpec parse_onnx_spec(const std::string& text) {
+OnnxSpec parse_onnx_spec(const std::string& text, const std::string& prefix) {
   if (text.empty()) {
-    throw UsageError("the scorer onnx: needs a model, as in onnx:MODEL.onnx");
+    throw UsageError("the scorer " + prefix + ": needs a model, as in " + prefix + ":MODEL." +
+                     (prefix == "onnx" ? "onnx" : "pt"));
   }
   OnnxSpec spec;
   const auto colon = text.rfind(':');
@@ -37,7 +76,7 @@ OnnxSpec parse_onnx_spec(const std::string& text) {
     spec.model = text.substr(0, colon);
     spec.preprocessing = text.substr(colon + 1);
     if (spec.model.empty()) {
-      throw UsageError("the scorer onnx:" + text + " names no model before " +
+      throw UsageError("the scorer " + prefix + ":" + text + " names no model before " +
                        quote(spec.preprocessing));
     }
   } else {
@@ -48,12 +87,27 @@ OnnxSpec parse_onnx_spec(const std::string& text) {
 }
 
 OnnxScorer::OnnxScorer(const std::string& model, const std::string& preprocessing)
-    : m_pre(read_onnx_preprocessing(preprocessing)), m_network(model) {}
+    : OnnxScorer(NetworkFormat::onnx, model, preprocessing) {}
+
+OnnxScorer::OnnxScorer(NetworkFormat format, const std::string& model,
+                       const std::string& preprocessing, const NetworkSettings& settings)
+    : m_pre(read_onnx_preprocessing(preprocessing)),
+      m_network(open_network(format, model, settings)),
+      m_format(format),
+      m_probe(settings.probe) {}
+
+std::string OnnxScorer::name() const {
+  return (m_format == NetworkFormat::onnx ? "onnx:" : "torchscript:") + m_network->path();
+}
+
+std::string OnnxScorer::model_text() const {
+  return "the " + m_network->format() + " model " + quote(m_network->path());
+}
 
 void OnnxScorer::check_group(const Group& group) const {
   if (m_pre.group && !(*m_pre.group == group)) {
-    throw Error("the ONNX model " + quote(m_network.path()) + " was made for " +
-                m_pre.group->name() + " (its pre-processing file " + quote(m_pre.path) +
+    throw Error(model_text() + " was made for " + m_pre.group->name() +
+                " (its pre-processing file " + quote(m_pre.path) +
                 " says so), but the orbit is of " + group.name() + "; use -g " +
                 m_pre.group->name());
   }
@@ -64,13 +118,35 @@ Tensor OnnxScorer::forward(const std::vector<const cv::Mat*>& images) {
   const auto item =
       static_cast<std::size_t>(m_pre.input_channels()) * static_cast<std::size_t>(size.area());
   m_batch.resize(images.size() * item);  // keeps its capacity from frame to frame
+  m_item = static_cast<double>(item);
   for (std::size_t b = 0; b < images.size(); ++b) {
     onnx_preprocess(*images[b], m_pre, m_batch.data() + b * item);
   }
-  return m_network.forward(
+  return m_network->forward(
       m_batch.data(),
       {static_cast<std::int64_t>(images.size()), m_pre.input_channels(), size.height, size.width},
       m_pre.output);
+}
+
+std::vector<double> OnnxScorer::pool(const Tensor& out, const Group& group,
+                                     bool field_major) const {
+  const std::int64_t n = group.order();
+  const std::int64_t fields = out.shape[1] / n;
+  const std::int64_t pixels = out.elements() / out.shape[1];
+  std::vector<double> a(static_cast<std::size_t>(n));
+  for (std::int64_t j = 0; j < n; ++j) {
+    double sum = 0, best = -INFINITY;
+    for (std::int64_t f = 0; f < fields; ++f) {
+      const std::int64_t c = field_major ? f * n + j : j * fields + f;
+      const float* channel = out.data.data() + c * pixels;
+      for (std::int64_t p = 0; p < pixels; ++p) {
+        sum += channel[p];
+        best = std::max(best, double(channel[p]));
+      }
+    }
+    a[static_cast<std::size_t>(j)] = m_pre.pool_max ? best : sum / double(fields * pixels);
+  }
+  return a;
 }
 
 std::vector<double> OnnxScorer::activations(const cv::Mat& image, const Group& group) {
@@ -86,30 +162,219 @@ std::vector<double> OnnxScorer::activations(const cv::Mat& image, const Group& g
                                    ? std::to_string(*m_pre.fields) + " regular field" +
                                          (*m_pre.fields == 1 ? "" : "s") + " of " + g + " channels"
                                    : "F regular fields of " + g + " channels";
-    throw Error("the ONNX model " + quote(m_network.path()) + " gave an output of shape " +
-                shape_text(out.shape) + " for one image of " + group.name() + "; expected [1, " +
-                c + "] or [1, " + c + ", H, W] (" + fields + ", field-major)");
+    throw Error(model_text() + " gave an output of shape " + shape_text(out.shape) +
+                " for one image of " + group.name() + "; expected [1, " + c + "] or [1, " + c +
+                ", H, W] (" + fields + ", field-major)");
   }
-  const std::int64_t fields = out.shape[1] / n;
-  const std::int64_t pixels = out.elements() / out.shape[1];
-  std::vector<double> a(static_cast<std::size_t>(n));
-  for (std::int64_t j = 0; j < n; ++j) {
-    double sum = 0, best = -INFINITY;
-    for (std::int64_t f = 0; f < fields; ++f) {
-      const float* channel = out.data.data() + (f * n + j) * pixels;
-      for (std::int64_t p = 0; p < pixels; ++p) {
-        sum += channel[p];
-        best = std::max(best, double(channel[p]));
+  m_reduced = m_item + double(out.elements() / n);
+  return pool(out, group, true);
+}
+
+cv::Mat probe_image(cv::Size size, int type) {
+  cv::Mat grey(size, CV_64F);
+  const double w = size.width, h = size.height, s = std::max(1.0, std::min(w, h));
+  struct Blob {
+    double x, y, sigma, peak;
+  };
+  // Positions as fractions of the size: no quarter turn or mirror maps the set onto itself.
+  const Blob blobs[] = {{0.30, 0.24, 0.10, 1.0}, {0.71, 0.40, 0.07, 0.6}, {0.44, 0.77, 0.13, 0.35}};
+  std::uint32_t state = 12345u;
+  for (int y = 0; y < size.height; ++y) {
+    for (int x = 0; x < size.width; ++x) {
+      double v = 0;
+      for (const Blob& b : blobs) {
+        const double dx = (x + 0.5) / w - b.x, dy = (y + 0.5) / h - b.y;
+        v += b.peak * std::exp(-(dx * dx + dy * dy) * s * s / (2 * b.sigma * b.sigma * s * s));
+      }
+      state = state * 1664525u + 1013904223u;  // a fixed LCG: the same probe on every run
+      v += 0.05 * double(state >> 8) / double(1u << 24);
+      grey.at<double>(y, x) = std::min(1.0, v);
+    }
+  }
+  const int depth = CV_MAT_DEPTH(type);
+  const double range = depth == CV_8U ? 255.0 : depth == CV_16U ? 65535.0 : 1.0;
+  std::vector<cv::Mat> planes(static_cast<std::size_t>(CV_MAT_CN(type)));
+  for (std::size_t c = 0; c < planes.size(); ++c) {
+    // Each channel a little different, so that a channel order is seen too; alpha opaque.
+    const double gain = c == 3 ? 0.0 : 1.0 - 0.15 * double(c);
+    const double offset = c == 3 ? 1.0 : 0.0;
+    grey.convertTo(planes[c], depth, range * gain, range * offset);
+  }
+  cv::Mat image;
+  cv::merge(planes, image);
+  return image;
+}
+
+void OnnxScorer::probe(const Orbit& orbit) {
+  const cv::Size size = onnx_input_size(m_pre, orbit.canvas_image().size());
+  if (!m_probe || std::find(m_probed.begin(), m_probed.end(), size) != m_probed.end()) {
+    return;
+  }
+  if (m_pre.kind == OnnxKind::group) {
+    probe_group(orbit.canvas_image(), orbit.group());
+  } else {
+    probe_batch(orbit);
+  }
+  m_probed.push_back(size);
+}
+
+void OnnxScorer::probe_group(const cv::Mat& canvas, const Group& group) {
+  if (canvas.cols != canvas.rows) {
+    return;  // quarter turns do not map a non-square canvas onto itself
+  }
+  // Resizing a square to a non-square input_size does not commute with quarter turns: such a
+  // network is refused whatever it gives (a network that needs square inputs may fail on it).
+  const bool square_input =
+      !m_pre.input_size || m_pre.input_size->width == m_pre.input_size->height;
+  const cv::Mat base = probe_image(canvas.size(), canvas.type());
+  std::vector<double> a;
+  bool runs = true;
+  try {
+    a = activations(base, group);
+  } catch (const Error&) {
+    if (square_input) {
+      throw;
+    }
+    runs = false;
+    a.assign(static_cast<std::size_t>(group.order()), NAN);
+  }
+  const double scale = magnitude(a);
+  const double spread =
+      *std::max_element(a.begin(), a.end()) - *std::min_element(a.begin(), a.end());
+  const int n = group.order();
+  double worst = 0, worst_reversed = 0;
+  int worst_element = 0;
+  for (int h = 1; h < n; ++h) {
+    if (!group.quarter_turn(h)) {
+      continue;
+    }
+    // h . P, exactly: mirror x first, then quarter turns counter-clockwise as displayed.
+    cv::Mat turned;
+    if (group.element(h).mirror) {
+      cv::flip(base, turned, 1);  // into a new buffer: `base` stays the probe
+    } else {
+      turned = base;
+    }
+    for (int q = 0; q < group.quarter_turns(h); ++q) {
+      cv::Mat next;
+      cv::rotate(turned, next, cv::ROTATE_90_COUNTERCLOCKWISE);
+      turned = next;
+    }
+    const std::vector<double> b = runs ? activations(turned, group) : a;
+    double deviation = 0, reversed = 0;
+    for (int j = 0; j < n; ++j) {
+      // An equivariant network's activations move as the regular representation does:
+      // a_j(h . P) = a_{h^-1 j}(P). `reversed`: as if element j turned the other way round.
+      const double got = b[static_cast<std::size_t>(j)];
+      deviation = std::max(
+          deviation, gap(got, a[static_cast<std::size_t>(group.compose(group.inverse(h), j))]));
+      reversed = std::max(reversed, gap(got, a[static_cast<std::size_t>(group.compose(h, j))]));
+    }
+    if (deviation > worst) {
+      worst = deviation;
+      worst_element = h;
+    }
+    worst_reversed = std::max(worst_reversed, reversed);
+  }
+  // Float round-off, a few ulps, is allowed on top of the share of the spread.
+  const double limit = std::max(kProbeTolerance * spread, 64 * kFloatEpsilon * scale);
+  const bool finite = std::isfinite(scale) && std::isfinite(worst);
+  if (square_input && finite && worst <= limit) {
+    return;
+  }
+  std::string hint;
+  if (!square_input) {
+    hint = "its input_size [" + std::to_string(m_pre.input_size->width) + ", " +
+           std::to_string(m_pre.input_size->height) +
+           "] is not square, and resizing a square to it does not commute with quarter turns: "
+           "use a square input_size or none";
+  } else if (finite && worst_reversed <= limit) {
+    hint =
+        "its activations move the other way round: its element j rotates by -j steps, not "
+        "counter-clockwise as displayed (eq(7), \"Exporting a network\"); reverse the order "
+        "of its group channels";
+  } else {
+    hint =
+        "likely causes: a mean over H and W that OpenCV's ONNX importer miscomputes (dynamic "
+        "H and W, or another size than exported at: export GlobalAveragePool or at the "
+        "orbit's size), a non-square input, group channels not in escnn's element order or "
+        "not field-major, or a network that is not equivariant";
+  }
+  const std::string measured =
+      finite ? "its activations of the probe turned by element " + std::to_string(worst_element) +
+                   " of " + group.name() + " differ from the probe's permuted ones by " +
+                   number_text(worst) + " (" + number_text(spread > 0 ? worst / spread : worst) +
+                   " of their spread " + number_text(spread) + "; limit " +
+                   number_text(kProbeTolerance) + ")"
+      : runs ? "it gave activations that are not finite numbers"
+             : "it fails on its input size";
+  throw Error(model_text() + " is not equivariant on the probe image at " +
+              std::to_string(canvas.cols) + "x" + std::to_string(canvas.rows) + ": " + measured +
+              "; " + hint + "; --no-probe skips this check");
+}
+
+void OnnxScorer::probe_batch(const Orbit& orbit) {
+  const int n = orbit.size();
+  if (n < 2) {
+    return;
+  }
+  // The probe at the canvas size: with the canvas kept and no centring, its orbit's images
+  // have the size of the orbit's.
+  OrbitSpec spec = orbit.spec();
+  spec.canvas = CanvasPolicy::keep;
+  spec.translation = Translation::none;
+  const Orbit probe(probe_image(orbit.canvas_image().size(), orbit.canvas_image().type()), spec);
+  std::vector<const cv::Mat*> images;
+  for (int i = 0; i < probe.size(); ++i) {
+    images.push_back(&probe.element(i));
+  }
+  const Tensor batched = forward(images);
+  const std::int64_t per_image = batched.shape.empty() || batched.shape[0] != probe.size()
+                                     ? 0
+                                     : batched.elements() / probe.size();
+  if (per_image == 0) {
+    return;  // score() says what is wrong with the output's shape
+  }
+  double scale = 0, worst = 0;
+  int worst_item = 0;
+  for (int i = 0; i < probe.size(); ++i) {
+    const Tensor one = forward({images[static_cast<std::size_t>(i)]});
+    if (one.elements() != per_image) {
+      throw Error(model_text() + " gave " + std::to_string(one.elements()) +
+                  " numbers for one image but " + std::to_string(per_image) +
+                  " per image of a batch of " + std::to_string(n) +
+                  "; --no-probe skips this check");
+    }
+    for (std::int64_t k = 0; k < per_image; ++k) {
+      const double x = batched.data[static_cast<std::size_t>(i * per_image + k)];
+      const double y = one.data[static_cast<std::size_t>(k)];
+      scale = std::max({scale, std::abs(x), std::abs(y)});
+      if (gap(x, y) > worst) {
+        worst = gap(x, y);
+        worst_item = i;
       }
     }
-    a[static_cast<std::size_t>(j)] = m_pre.pool_max ? best : sum / double(fields * pixels);
   }
-  return a;
+  if (!(worst <= kBatchProbeTolerance * scale)) {
+    throw Error(model_text() + " gives another output for an image in a batch of " +
+                std::to_string(n) + " than for the image alone: item " +
+                std::to_string(worst_item) + " of the probe's orbit differs by " +
+                number_text(worst) + " (" + number_text(scale > 0 ? worst / scale : worst) +
+                " of the outputs' scale; limit " + number_text(kBatchProbeTolerance) +
+                "); likely causes: batch norm in training mode (export after model.eval()), or a "
+                "reshape that fixes the batch size (export with a dynamic batch axis); "
+                "--no-probe skips this check");
+  }
+}
+
+double OnnxScorer::tie_floor(const std::vector<double>& scores) const {
+  return 4 * kFloatEpsilon * std::sqrt(std::max(1.0, m_reduced)) * magnitude(scores);
 }
 
 std::vector<double> OnnxScorer::score(const Orbit& orbit) {
   const Group& group = orbit.group();
   check_group(group);
+  probe(orbit);
   const int n = orbit.size();
   std::vector<double> scores(static_cast<std::size_t>(n));
   if (m_pre.kind == OnnxKind::group) {
@@ -117,7 +382,7 @@ std::vector<double> OnnxScorer::score(const Orbit& orbit) {
     for (int i = 0; i < n; ++i) {
       scores[static_cast<std::size_t>(i)] = a[static_cast<std::size_t>(group.inverse(i))];
     }
-    check_scores(scores, n, "the ONNX model " + quote(m_network.path()));
+    check_scores(scores, n, model_text());
     return scores;
   }
   std::vector<const cv::Mat*> images;
@@ -134,20 +399,29 @@ std::vector<double> OnnxScorer::score(const Orbit& orbit) {
                         "] (one feature vector per image, as long as the reference vector of " +
                         quote(m_pre.path) + ")"
                   : "[" + g + "] or [" + g + ", 1] (one score per image)";
-    throw Error("the ONNX model " + quote(m_network.path()) + " gave an output of shape " +
-                shape_text(out.shape) + " for a batch of " + g + " images; expected " + expected);
+    throw Error(model_text() + " gave an output of shape " + shape_text(out.shape) +
+                " for a batch of " + g + " images; expected " + expected);
   }
+  m_reduced = m_item + double(per_image);
   for (int i = 0; i < n; ++i) {
     const float* item = out.data.data() + i * per_image;
     scores[static_cast<std::size_t>(i)] = reference ? cosine(item, m_pre.reference) : item[0];
   }
-  check_scores(scores, n, "the ONNX model " + quote(m_network.path()));
+  check_scores(scores, n, model_text());
   return scores;
 }
 
-std::unique_ptr<Scorer> make_onnx_scorer(const std::string& text) {
-  const OnnxSpec spec = parse_onnx_spec(text);
-  return std::make_unique<OnnxScorer>(spec.model, spec.preprocessing);
+std::unique_ptr<Scorer> make_onnx_scorer(const std::string& text, const NetworkSettings& settings) {
+  const OnnxSpec spec = parse_onnx_spec(text, "onnx");
+  return std::make_unique<OnnxScorer>(NetworkFormat::onnx, spec.model, spec.preprocessing,
+                                      settings);
+}
+
+std::unique_ptr<Scorer> make_torchscript_scorer(const std::string& text,
+                                                const NetworkSettings& settings) {
+  const OnnxSpec spec = parse_onnx_spec(text, "torchscript");
+  return std::make_unique<OnnxScorer>(NetworkFormat::torchscript, spec.model, spec.preprocessing,
+                                      settings);
 }
 
 }  // namespace eq

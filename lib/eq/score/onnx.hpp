@@ -1,6 +1,8 @@
 #pragma once
-// Scorers that run an ONNX network through OpenCV's dnn module (the dnn plug-in, loaded on first
-// use: eq/score/dnn_plugin.hpp), as the -m argument onnx:MODEL.onnx or onnx:MODEL.onnx:PRE.json.
+// Scorers that run a network: an ONNX model through OpenCV's dnn module (the dnn plug-in, loaded
+// on first use: eq/score/dnn_plugin.hpp), as the -m argument onnx:MODEL.onnx[:PRE.json], or a
+// TorchScript model through libtorch (the TorchScript plug-in: eq/score/torch_plugin.hpp), as
+// torchscript:MODEL.pt[:PRE.json]. Both take the same pre-processing file and scorer kinds.
 //
 // The pre-processing file (eq/score/onnx_preprocessing.hpp; default: MODEL with its extension
 // replaced by .json) says what the network is:
@@ -17,7 +19,26 @@
 //   "the ONNX model 'm.onnx' gave an output of shape [1, 6] for one image of C4; expected
 //    [1, 4 * F] or [1, 4 * F, H, W] (F regular fields of 4 channels, field-major)"
 // The batch buffer is allocated once and reused across frames.
-
+//
+// The probe (NetworkSettings::probe, on by default; --no-probe): the first time the network is
+// run at an input size, before its scores are used, it is checked on a generated probe image.
+//   group      the probe and its images under the elements of the model's group that are exact
+//              on the pixel grid (the C4 or D4 subgroup of C4k / D4k, C2 or D2 of C4k+2 / ...):
+//              a_j(h . P) must equal a_{h^-1 j}(P) within kProbeTolerance of the spread of
+//              the a_j(P) (64 float32 ulps of max_j |a_j(P)| at least): a wrong element order,
+//              a miscomputed mean or a non-square resize move them by a good part of it.
+//              Cost: one forward pass of one image per exact element (4 for C4 and C8, 8 for
+//              D4), once per input size and scorer.
+//   reference, scalar
+//              the probe's orbit batched must give, item by item, what each image alone gives
+//              (within kBatchProbeTolerance of the outputs' largest magnitude). Cost: |G| forward
+//              passes of one image, once per input size and scorer.
+// A network that fails is refused (eq::Error, exit 2) with the measured deviation and the likely
+// cause.
+//
+// Ties (Scorer::tie_floor): a network's scores are float32 arithmetic; two scores closer than a
+// few float32 ulps of the largest magnitude, times the square root of the number of float32
+// values reduced into one score, are the same score (man eq(7), "Ties of float networks").
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,16 +56,32 @@ struct OnnxSpec {
   std::string model;
   std::string preprocessing;
 };
-OnnxSpec parse_onnx_spec(const std::string& text);
+// `prefix` names the scorer in messages ("onnx", "torchscript").
+OnnxSpec parse_onnx_spec(const std::string& text, const std::string& prefix = "onnx");
+
+enum class NetworkFormat { onnx, torchscript };
+
+// The probe's limit on the deviation: of a group network's activations, relative to their
+// spread on the probe (max_j a_j - min_j a_j; with 64 float32 ulps of their largest magnitude
+// allowed for round-off); of a batched network's outputs, relative to their largest magnitude.
+constexpr double kProbeTolerance = 1e-2;
+constexpr double kBatchProbeTolerance = 1e-4;
 
 class OnnxScorer : public Scorer {
  public:
   // Reads the pre-processing file, then the model. Throws eq::Error.
   OnnxScorer(const std::string& model, const std::string& preprocessing);
+  OnnxScorer(NetworkFormat format, const std::string& model, const std::string& preprocessing,
+             const NetworkSettings& settings = {});
 
-  // "onnx:<model path>".
-  std::string name() const override { return "onnx:" + m_network.path(); }
+  // "onnx:<model path>" or "torchscript:<model path>".
+  std::string name() const override;
   std::vector<double> score(const Orbit& orbit) override;
+  // 4 * 2^-23 * sqrt(M) * max_i |s_i|, M the float32 values reduced into one score: the
+  // network's input values of one image (C * H * W, which every output of a pooled network
+  // sums over) plus the values reduced here: F * H' * W' output activations (group), the
+  // feature vector's length (reference), 1 (scalar).
+  double tie_floor(const std::vector<double>& scores) const override;
 
   const OnnxPreprocessing& preprocessing() const { return m_pre; }
   // The network's raw output for a batch of images (each pre-processed; all of one size).
@@ -52,16 +89,36 @@ class OnnxScorer : public Scorer {
   // The group activations a_j of one image ("group" kind), pooled as the file says; throws
   // eq::Error when the output does not fit `group`.
   std::vector<double> activations(const cv::Mat& image, const Group& group);
+  // Runs the probe (above) for images of the canvas size and type of `orbit`, unless done
+  // already for that input size; throws eq::Error when the network fails it.
+  void probe(const Orbit& orbit);
 
  private:
   void check_group(const Group& group) const;
+  std::vector<double> pool(const Tensor& out, const Group& group, bool field_major) const;
+  void probe_group(const cv::Mat& canvas, const Group& group);
+  void probe_batch(const Orbit& orbit);
+  std::string model_text() const;
 
   OnnxPreprocessing m_pre;
-  DnnNetwork m_network;
+  std::unique_ptr<Network> m_network;
+  NetworkFormat m_format = NetworkFormat::onnx;
+  bool m_probe = true;
+  std::vector<cv::Size> m_probed;  // input sizes probed
+  double m_item = 0;               // input floats of one image of the last forward pass
+  double m_reduced = 1;            // M of tie_floor, from the last score()
   std::vector<float> m_batch;
 };
 
-// The scorer of an onnx: argument (`text` without the prefix).
-std::unique_ptr<Scorer> make_onnx_scorer(const std::string& text);
+// The scorer of an onnx: or torchscript: argument (`text` without the prefix).
+std::unique_ptr<Scorer> make_onnx_scorer(const std::string& text,
+                                         const NetworkSettings& settings = {});
+std::unique_ptr<Scorer> make_torchscript_scorer(const std::string& text,
+                                                const NetworkSettings& settings = {});
+
+// The probe image for a canvas of `size` and OpenCV `type`: three off-centre blobs of different
+// brightness and size (no symmetry of the square) over faint deterministic noise, spanning the
+// type's range (0-255, 0-65535, 0-1).
+cv::Mat probe_image(cv::Size size, int type);
 
 }  // namespace eq

@@ -16,16 +16,20 @@ std::vector<std::pair<std::string, std::string>> scorer_catalogue() {
       {"fitted:MODEL", "linear model over image features, fitted by eq-fit (see eq-fit(1))"},
       {"onnx:MODEL.onnx[:PRE.json]",
        "an ONNX network run by OpenCV's dnn module, pre-processing in PRE.json (see eq(7))"},
+      {"torchscript:MODEL.pt[:PRE.json]",
+       "a TorchScript network run by libtorch, pre-processing in PRE.json (see eq(7))"},
   };
 }
 
-std::unique_ptr<Scorer> make_scorer(const std::string& spec) {
+std::unique_ptr<Scorer> make_scorer(const std::string& spec, const NetworkSettings& settings) {
   if (spec == "moments")
     return std::make_unique<MomentsScorer>();
   if (spec.rfind("fitted:", 0) == 0)
     return std::make_unique<FittedScorer>(read_fitted_model(spec.substr(7)), spec);
   if (spec.rfind("onnx:", 0) == 0)
-    return make_onnx_scorer(spec.substr(5));
+    return make_onnx_scorer(spec.substr(5), settings);
+  if (spec.rfind("torchscript:", 0) == 0)
+    return make_torchscript_scorer(spec.substr(12), settings);
   std::vector<std::string> names;
   std::string list;
   for (const auto& [name, description] : scorer_catalogue()) {

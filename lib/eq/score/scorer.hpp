@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "eq/orbit.hpp"
+#include "eq/score/network_settings.hpp"
 
 namespace eq {
 
@@ -21,10 +22,18 @@ class Scorer {
   virtual std::string name() const = 0;
   // One finite score per element of `orbit`, in element order. Throws eq::Error.
   virtual std::vector<double> score(const Orbit& orbit) = 0;
+  // The smallest tie tolerance that makes sense for `scores` (from this scorer's last score()):
+  // scores closer than this are equal within the scorer's own arithmetic. 0 for the exact
+  // built-in scorers; a float network's is relative to the scores' scale (eq/score/onnx.hpp).
+  virtual double tie_floor(const std::vector<double>& scores) const {
+    (void)scores;
+    return 0.0;
+  }
 };
 
-// The scorer a -m argument names. Throws eq::UsageError for an unknown name, with the list.
-std::unique_ptr<Scorer> make_scorer(const std::string& spec);
+// The scorer a -m argument names, networks set up as `settings` says. Throws eq::UsageError for
+// an unknown name, with the list.
+std::unique_ptr<Scorer> make_scorer(const std::string& spec, const NetworkSettings& settings = {});
 
 // The names make_scorer knows, each with a one-line description, for --list-scorers.
 std::vector<std::pair<std::string, std::string>> scorer_catalogue();
