@@ -20,7 +20,8 @@ the figures are timings. About 0.22 G multiply-adds per 64x64 frame for C4, 0.86
       runs the model on every frame of the PAM stream as eq-score does (square canvas, the
       pre-processing of PRE.json, one forward pass of element 0) with torch.jit.load (.pt) or
       cv2.dnn (.onnx) on THREADS intra-op threads, and prints
-      "load_ms <model load> frame_ms <median per-frame time, canvas + pre-processing + forward>"
+      "import_ms <import torch> load_ms <model load> frame_ms <median per-frame time, canvas +
+      pre-processing + forward>"
 """
 import json
 import math
@@ -139,8 +140,11 @@ def time_model(stream, model_path, pre_path, threads):
         items = list(reference.split_stream(f.read()))
     frames = [reference.decode(fmt, blob) for fmt, blob in items]  # decoding is not timed
     fmt = items[0][0]
+    imported = 0.0
     if model_path.endswith(".pt"):
+        start = time.perf_counter()
         import torch
+        imported = time.perf_counter() - start
         torch.set_num_threads(threads)
         start = time.perf_counter()
         net = torch.jit.load(model_path)
@@ -168,7 +172,8 @@ def time_model(stream, model_path, pre_path, threads):
         int(np.argmax(a[0]))
         times.append(time.perf_counter() - start)
     steady = times[1:] if len(times) > 1 else times  # the first pass warms allocators and caches
-    print("load_ms %.3f frame_ms %.3f" % (1000 * load, 1000 * statistics.median(steady)))
+    print("import_ms %.3f load_ms %.3f frame_ms %.3f"
+          % (1000 * imported, 1000 * load, 1000 * statistics.median(steady)))
 
 
 def main(argv):

@@ -167,8 +167,8 @@ fi
 # (torch.jit.load of the same .pt file) and cv2.dnn (the same .onnx file). "-j 2" is two
 # eq-score workers of one intra-op thread each (2 frames at once; ms per frame of throughput)
 # against torch and cv2.dnn on 2 intra-op threads. The load column: eq-score's first frame
-# minus the built-in scorer's (plug-in, model, probe and one frame) against torch.jit.load /
-# readNetFromONNX alone.
+# minus the built-in scorer's (plug-in and libtorch's ~285 libraries, model, probe, one frame)
+# against torch.jit.load alone and Python's import torch (which is where libtorch is loaded).
 if ! "$py" -c 'import torch' 2>/dev/null; then
   echo "(no group network rows: python3-torch is not importable)"
 elif [ ! -f "$build/plugins/eq_torch.so" ]; then
@@ -186,30 +186,31 @@ while pos < len(data):
     end += int(head[b"WIDTH"]) * int(head[b"HEIGHT"]) * int(head[b"DEPTH"])
     frames.append(data[pos:end])
     pos = end
-for name, n in (("one", 1), ("many64", 24), ("many224", 6)):
+for name, n in (("one", 1), ("many64", 120), ("many224", 12)):
     with open(f"{sys.argv[2]}/{name}.pam", "wb") as f:
         f.write(b"".join((frames * 24)[:n]))
 PY
-  printf '%-34s %9s %9s %9s %9s %8s %8s\n' "group network, ms per frame" "eq ts" "eq onnx" "torch" "cv2.dnn" "ts/torch" "load ts/torch"
+  printf '%-30s %7s %7s %7s %7s %8s  %s\n' "group network, ms per frame" "eq ts" "eq onnx" "torch" "cv2.dnn" "ts/torch" "load: eq ts / torch.jit.load / import torch"
   base1=$(median_seconds "'$score' '$work/group/one.pam'")
   for net in e2c4_64 e2c8_64 e2c4_canvas e2c8_canvas; do
     many=$work/group/$([ "${net#*_}" = 64 ] && echo many64 || echo many224).pam
-    n=$([ "${net#*_}" = 64 ] && echo 24 || echo 6)
+    n=$([ "${net#*_}" = 64 ] && echo 120 || echo 12)
+    g=C${net:3:1}
     for j in 1 2; do
       eq_ms() {  # SCORER: per-frame ms of eq-score -j $j
         local t1 tn
-        t1=$(median_seconds "'$score' -j $j -m '$1' '$work/group/one.pam'")
-        tn=$(median_seconds "'$score' -j $j -m '$1' '$many'")
+        t1=$(median_seconds "'$score' -g $g -j $j -m '$1' '$work/group/one.pam'")
+        tn=$(median_seconds "'$score' -g $g -j $j -m '$1' '$many'")
         awk -v a="$t1" -v b="$tn" -v n="$n" 'BEGIN {printf "%.1f", 1000 * (b - a) / (n - 1)}'
         echo " $t1"
       }
       read -r ts ts1 < <(eq_ms "torchscript:$work/group/$net.pt:$work/group/$net.json")
       read -r ox ox1 < <(eq_ms "onnx:$work/group/$net.onnx:$work/group/$net.json")
-      read -r _ tload _ tms < <("$py" "$here/group_cnn.py" time "$many" "$work/group/$net.pt" "$work/group/$net.json" "$j" 2>/dev/null)
-      read -r _ dload _ dms < <("$py" "$here/group_cnn.py" time "$many" "$work/group/$net.onnx" "$work/group/$net.json" "$j" 2>/dev/null)
+      read -r _ timport _ tload _ tms < <("$py" "$here/group_cnn.py" time "$many" "$work/group/$net.pt" "$work/group/$net.json" "$j" 2>/dev/null)
+      read -r _ _ _ dload _ dms < <("$py" "$here/group_cnn.py" time "$many" "$work/group/$net.onnx" "$work/group/$net.json" "$j" 2>/dev/null)
       load=$(awk -v a="$ts1" -v b="$base1" 'BEGIN {printf "%.0f", 1000 * (a - b)}')
-      printf '%-34s %9s %9s %9.1f %9.1f %7.2fx %4s/%.0f ms\n' "$net (C${net:3:1}), -j $j" "$ts" "$ox" "$tms" "$dms" \
-        "$(awk -v a="$ts" -v b="$tms" 'BEGIN {print a / b}')" "$load" "$tload"
+      printf '%-30s %7s %7s %7.1f %7.1f %7.2fx  %s / %.0f / %.0f ms\n' "$net ($g), -j $j" "$ts" "$ox" "$tms" "$dms" \
+        "$(awk -v a="$ts" -v b="$tms" 'BEGIN {print a / b}')" "$load" "$tload" "$timport"
     done
   done
 fi

@@ -4,6 +4,8 @@
 #include <torch/cuda.h>
 #include <torch/script.h>
 
+#include <malloc.h>
+
 #include <cstdlib>
 #include <exception>
 #include <memory>
@@ -33,9 +35,18 @@ class SilentWarnings : public c10::WarningHandler {
   void process(const c10::SourceLocation&, const std::string&, const bool) override {}
 };
 
-void quiet_libtorch() {
+// Once per process: libtorch's warnings and log lines off, and glibc's malloc told to keep
+// activation-sized blocks. A forward pass allocates and frees tensors of several MB (a 224x224
+// canvas through 64 channels is 12.8 MB a layer); by default glibc serves those with mmap and
+// gives them back with munmap, so that every pass faults its activations in again: 1.7 times
+// torch's time per frame at 224x224 in bench/run.sh. reference.py makes the same three calls
+// for torch in Python (keep_heap).
+void setup_process() {
   static std::once_flag once;
   std::call_once(once, [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    mallopt(M_TOP_PAD, 64 << 20);
     static SilentWarnings silent;
     c10::Warning::set_warning_handler(&silent);
     FLAGS_caffe2_log_level = 3;  // c10's own LOG(...) lines: fatal ones only
@@ -121,7 +132,7 @@ __attribute__((visibility("default"))) int eq_torch_abi_version() {
 __attribute__((visibility("default"))) TorchNet* eq_torch_load(const char* path, const char* device,
                                                                int threads, DnnMessage* message) {
   *message = DnnMessage{};
-  quiet_libtorch();
+  setup_process();
   try {
     if (threads < 1) {
       set_message(message, "intra-op threads " + std::to_string(threads) + " (must be >= 1)");
