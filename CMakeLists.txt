@@ -100,7 +100,12 @@ foreach(src ${EQ_TOOL_SOURCES})
     add_dependencies(${tool} ${EQ_PLUGINS})
   endif()
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  list(APPEND EQ_TOOLS ${tool})
 endforeach()
+# `cmake --build build --target tools`: the tools and plug-ins only, no unit tests or bench
+# kernels (what `make demo` builds).
+add_custom_target(tools)
+add_dependencies(tools ${EQ_TOOLS} ${EQ_PLUGINS})
 
 file(GLOB EQ_MAN1 man/*.1)
 file(GLOB EQ_MAN7 man/*.7)
