@@ -105,8 +105,16 @@ def sample_scene(rng, yaw_range_deg=SEEN_RANGE_DEG):
 def _l_mask(xy, yaw, scale, supersample=4):
     """Fraction of each pixel covered by the L with centroid `xy` and orientation `yaw`."""
     offsets = (np.arange(supersample) + 0.5) / supersample - 0.5  # symmetric about 0
-    ys, xs = np.mgrid[0:SIZE, 0:SIZE].astype(float)
-    cover = np.zeros((SIZE, SIZE))
+    # Every point of the L lies within 2 cells of its centroid (the farthest corner is 1.9 cells
+    # away), so only the pixels of that window are sampled; the rest stay 0.
+    reach = 2 * CELL * scale + 2
+    x0, x1 = max(0, int(xy[0] - reach)), min(SIZE, int(xy[0] + reach) + 2)
+    y0, y1 = max(0, int(xy[1] - reach)), min(SIZE, int(xy[1] + reach) + 2)
+    full = np.zeros((SIZE, SIZE))
+    if x0 >= x1 or y0 >= y1:
+        return full
+    ys, xs = np.mgrid[y0:y1, x0:x1].astype(float)
+    cover = np.zeros(xs.shape)
     c, s = math.cos(yaw), math.sin(yaw)
     cell = CELL * scale
     for oy in offsets:
@@ -121,7 +129,8 @@ def _l_mask(xy, yaw, scale, supersample=4):
             for cu, cv in CELLS:
                 inside |= (iu == cu) & (iv == cv)
             cover += inside
-    return cover / supersample**2
+    full[y0:y1, x0:x1] = cover / supersample**2
+    return full
 
 
 def render(scene, rng):
