@@ -1,7 +1,9 @@
 # eq-tools: a thin front for CMake.
 #   make            build (build/)
 #   make check      set up test dependencies, build, run every test (unit, CLI, man pages, examples)
-#   make demo       set up, build, run the main example: a policy wrapped by eq-tools
+#   make demo       set up, build the tools and plug-ins only (no tests), run the main example:
+#                   a policy wrapped by eq-tools, the benchmark at its small size (minutes)
+#   make demo-full  the same with the benchmark at full size (1, 10, 100 demonstrations)
 #   make install    install the tools, plug-ins and man pages (PREFIX=/usr/local)
 #   make bench      run the benchmarks under bench/
 #   make format     clang-format every C++ file
@@ -18,7 +20,7 @@ FUZZ_SECONDS ?= 30
 # tolerated the status.
 SANITIZER_LOGS = $(CURDIR)/build-asan/sanitizer
 
-.PHONY: all setup setup-test configure check demo install bench format sanitize fuzz clean
+.PHONY: all setup setup-test configure tools check demo demo-full install bench format sanitize fuzz clean
 
 all: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -36,9 +38,16 @@ check: setup-test
 	$(MAKE) all
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+tools: configure
+	cmake --build $(BUILD) --target tools -j $(JOBS)
+
 demo: setup
-	$(MAKE) all
+	$(MAKE) tools
 	PATH="$(CURDIR)/$(BUILD):$$PATH" bash examples/demo.sh
+	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/pickplace/benchmark.py --small
+
+demo-full: setup
+	$(MAKE) tools
 	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/pickplace/benchmark.py
 
 install: all

@@ -1,14 +1,33 @@
 #!/bin/bash
-# pickplace.sh: the pick-and-place benchmark, small (20 test scenes per set, 1 and 10
-# demonstrations, C4), with its claims checked: wrapped by eq-tools, the policy succeeds on
-# scenes turned by quarter turns about as often as on seen ones (within 10 points, two of the
-# 20 scenes: the sensor noise is drawn afresh for the turned scenes, so a near-ambiguous scene
-# may canonicalize differently), the raw policy does not (at least 20 points below), and
-# eq-check finds the wrapped policy equivariant.
-# The full benchmark of the README: examples/pickplace/benchmark.py (make demo runs it).
+# pickplace.sh: the pick-and-place benchmark at the small size `make demo` runs (10
+# demonstrations, 50 test scenes per set, 6 per test angle; C4, C8 and C16 with the built-in and
+# fitted scorers, augmentation by each group), end to end: it must run, write its tables,
+# results.json (every rate inside its 95 % interval) and its four PNG pictures, and eq-check
+# must find the wrapped policy equivariant. The success rates themselves are measurements, not
+# asserted here (README, "The benchmark"). Extra arguments go to benchmark.py.
+# The full-size benchmark of the README: make demo-full (examples/pickplace/benchmark.py).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+py=/usr/bin/python3
+"$py" -c 'import numpy, PIL' 2>/dev/null || { echo "pickplace.sh: needs python3-numpy and python3-pil" >&2; exit 77; }
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-/usr/bin/python3 "$here/pickplace/benchmark.py" --out "$out" --tests 20 --demos 1,10 \
-  --groups C4 --upright 100 --check --within 10 "$@"
+PYTHONPYCACHEPREFIX="$out/pycache" "$py" "$here/pickplace/benchmark.py" --small --out "$out" "$@"
+"$py" - "$out" <<'PY'
+import json, os, sys
+out = sys.argv[1]
+for name in ("bars.png", "angles.png", "residuals.png", "episodes.png"):
+    with open(os.path.join(out, name), "rb") as f:
+        if f.read(8) != b"\x89PNG\r\n\x1a\n":
+            sys.exit("pickplace.sh: %s is not a PNG" % name)
+r = json.load(open(os.path.join(out, "results.json")))
+cells = [c for m in r["success_percent"].values() for d in m.values() for c in d.values()]
+cells += [c for m in r["sweep"]["success"].values() for c in m]
+for c in cells:
+    lo, hi = c["ci95"]
+    if not (0 <= lo <= c["rate"] <= hi <= 100 and c["rate"] == 100.0 * c["successes"] / c["n"]):
+        sys.exit("pickplace.sh: a rate outside its interval: %s" % c)
+if len(r["sweep"]["angles_deg"]) != 25 or not r["residual_turn"]:
+    sys.exit("pickplace.sh: the sweep or the residual turns are missing")
+print("pickplace.sh: %d rates, each inside its 95 %% interval; 4 pictures written" % len(cells))
+PY

@@ -68,8 +68,12 @@ def to_rgba(a):
 
 
 def foreground(image):
+    """Pixels whose colour differs from the table's median. Canvas fill (every channel 0, what
+    eq-canon writes outside the disk with --disk-mask) is never foreground: the sensor never
+    reads exact zeros on the table, and a black ring is not an object to pick or a mat."""
     table = np.median(image[..., :3].reshape(-1, 3), axis=0)
-    return np.abs(image[..., :3] - table).sum(axis=2) > FOREGROUND
+    fill = ~image.any(axis=2)
+    return (np.abs(image[..., :3] - table).sum(axis=2) > FOREGROUND) & ~fill
 
 
 def patches(image, points):
