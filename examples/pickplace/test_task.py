@@ -176,11 +176,14 @@ class Statistics(unittest.TestCase):
         self.assertAlmostEqual(hi, 0.7634, places=4)
         # 0 of 10: [0, 3.8416 / 13.8416].
         lo, hi = benchmark.wilson(0, 10)
-        self.assertAlmostEqual(lo, 0.0, places=12)
+        self.assertEqual(lo, 0.0)
         self.assertAlmostEqual(hi, 0.2775, places=4)
         lo, hi = benchmark.wilson(10, 10)
         self.assertAlmostEqual(lo, 1 - 0.2775, places=4)
-        self.assertAlmostEqual(hi, 1.0, places=12)
+        self.assertEqual(hi, 1.0)
+        for k in range(7):  # every rate inside its interval, the ends included
+            lo, hi = benchmark.wilson(k, 6)
+            self.assertTrue(0.0 <= lo <= k / 6 <= hi <= 1.0, (k, lo, hi))
 
     def test_augmented_quarter_turns_carry_their_actions(self):
         image = np.zeros((128, 128, 4), np.float32)
