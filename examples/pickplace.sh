@@ -1,7 +1,8 @@
 #!/bin/bash
-# pickplace.sh: the pick-and-place benchmark at the small size `make demo` runs (10
-# demonstrations, 50 test scenes per set, 6 per test angle; C4, C8 and C16 with the built-in and
-# fitted scorers, augmentation by each group), end to end: it must run, write its tables,
+# pickplace.sh: the pick-and-place benchmark as `make demo` runs it (--small: 10
+# demonstrations; C4, C8 and C16 with the built-in and fitted scorers, augmentation by each
+# group), with fewer scenes to stay short in CI (30 per set instead of 50, 3 per test angle
+# instead of 6; 2 min 16 s of CPU here, 3 min 40 s wall on the loaded machine), end to end: it must run, write its tables,
 # results.json (every rate inside its 95 % interval) and its four PNG pictures, and eq-check
 # must find the wrapped policy equivariant. The success rates themselves are measurements, not
 # asserted here (README, "The benchmark"). Extra arguments go to benchmark.py.
@@ -12,7 +13,8 @@ py=/usr/bin/python3
 "$py" -c 'import numpy, PIL' 2>/dev/null || { echo "pickplace.sh: needs python3-numpy and python3-pil" >&2; exit 77; }
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-PYTHONPYCACHEPREFIX="$out/pycache" "$py" "$here/pickplace/benchmark.py" --small --out "$out" "$@"
+PYTHONPYCACHEPREFIX="$out/pycache" "$py" "$here/pickplace/benchmark.py" --small --tests 30 --angle-tests 3 \
+  --out "$out" "$@"
 "$py" - "$out" <<'PY'
 import json, os, sys
 out = sys.argv[1]
