@@ -2,19 +2,23 @@
 # pickplace.sh: the pick-and-place benchmark as `make demo` runs it (--small: 10
 # demonstrations; C4, C8 and C16 with the built-in and fitted scorers, augmentation by each
 # group), with fewer scenes to stay short in CI (30 per set instead of 50, 3 per test angle
-# instead of 6; 2 min 16 s of CPU here, 3 min 40 s wall on the loaded machine), end to end: it must run, write its tables,
-# results.json (every rate inside its 95 % interval) and its four PNG pictures, and eq-check
-# must find the wrapped policy equivariant. The success rates themselves are measurements, not
-# asserted here (README, "The benchmark"). Extra arguments go to benchmark.py.
+# instead of 6; 2 min 16 s of CPU here, 3 min 40 s wall on the loaded machine), end to end: it
+# must run, write its tables, results.json (every rate inside its 95 % interval) and its four
+# PNG pictures, and eq-check must find the wrapped policy equivariant. The success rates
+# themselves are measurements, not asserted here (README, "The benchmark"). Extra arguments go
+# to benchmark.py.
 # The full-size benchmark of the README: make demo-full (examples/pickplace/benchmark.py).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 py=/usr/bin/python3
-"$py" -c 'import numpy, PIL' 2>/dev/null || { echo "pickplace.sh: needs python3-numpy and python3-pil" >&2; exit 77; }
+if ! "$py" -c 'import numpy, PIL' 2>/dev/null; then
+  echo "pickplace.sh: needs python3-numpy and python3-pil" >&2
+  exit 77
+fi
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-PYTHONPYCACHEPREFIX="$out/pycache" "$py" "$here/pickplace/benchmark.py" --small --tests 30 --angle-tests 3 \
-  --out "$out" "$@"
+PYTHONPYCACHEPREFIX="$out/pycache" "$py" "$here/pickplace/benchmark.py" --small --tests 30 \
+  --angle-tests 3 --out "$out" "$@"
 "$py" - "$out" <<'PY'
 import json, os, sys
 out = sys.argv[1]
