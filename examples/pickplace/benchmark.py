@@ -337,7 +337,7 @@ CURVE_COLOURS = [(200, 40, 40), (230, 150, 30), (140, 90, 200), (30, 140, 200), 
 
 def angle_chart(sweep, path):
     """Success % against the test angle, one line per method, with 95 % intervals as whiskers."""
-    w, h, left, bottom, top = 760, 380, 50, 40, 50
+    w, h, left, bottom, top = 800, 400, 50, 40, 66
     img = Image.new("RGB", (w, h), "white")
     d = ImageDraw.Draw(img)
     sx = (w - left - 20) / 360.0
@@ -360,8 +360,12 @@ def angle_chart(sweep, path):
             off = (i - len(methods) / 2) * 1.5
             d.line([(x + off, Y(c["ci95"][0])), (x + off, Y(c["ci95"][1]))], fill=colour)
             d.ellipse([x - 3, y - 3, x + 3, y + 3], fill=colour)
-        d.rectangle([left + 120 * (i % 6), 24 + 0 * i, left + 10 + 120 * (i % 6), 34], fill=colour)
-        d.text((left + 14 + 120 * (i % 6), 23), m, fill="black")
+        # A curve equal to an earlier one is drawn over it: the legend says so.
+        same = [e for e in methods[:i] if sweep["success"][e] == sweep["success"][m]]
+        label = m + (" (= %s)" % same[0] if same else "")
+        lx, ly = left + 240 * (i % 3), 22 + 16 * (i // 3)
+        d.rectangle([lx, ly, lx + 10, ly + 10], fill=colour)
+        d.text((lx + 14, ly - 1), label, fill="black")
     d.text((left, 6), "success against test angle, %d demonstrations, %d scenes per angle"
            % (sweep["demos"], sweep["scenes_per_angle"]), fill="black")
     save_png(img, path)
