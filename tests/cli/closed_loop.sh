@@ -88,15 +88,13 @@ if timeout -k 5 60 "$python" "$src/tests/cli/lockstep.py" --expect lines:1 \
 else
   bad "lockstep eq-uncanon --records" "$tmp/err"
 fi
-mkfifo "$tmp/recfifo"
-(cat "$tmp/recs.jsonl" >"$tmp/recfifo") &
+# (eq-uncanon -t FIFO in lock step is the loop of part 2, with eq-canon writing the FIFO.)
 if timeout -k 5 60 "$python" "$src/tests/cli/lockstep.py" --expect lines:1 \
-  "$tmp/a1.jsonl" "$tmp/a2.jsonl" "$tmp/a3.jsonl" -- eq-uncanon -t "$tmp/recfifo" -s "$schema" 2>"$tmp/err"; then
-  ok "lockstep eq-uncanon -t FIFO"
+  "$tmp/a1.jsonl" "$tmp/a2.jsonl" "$tmp/a3.jsonl" -- eq-uncanon -t "$tmp/recs.jsonl" -s "$schema" 2>"$tmp/err"; then
+  ok "lockstep eq-uncanon -t FILE"
 else
-  bad "lockstep eq-uncanon -t FIFO" "$tmp/err"
+  bad "lockstep eq-uncanon -t FILE" "$tmp/err"
 fi
-wait
 
 # 2. The driver: 300 steps in a closed loop, checked against the one-shot pipeline.
 policy="$python $loop/policy.py"

@@ -137,10 +137,11 @@ a, b = (json.load(open(p)) for p in sys.argv[1:])
 a.pop("scorer", None); b.pop("scorer", None)
 assert a == b, (a, b)
 PY
-# A scorer that answers an orbit with two lines: the copy of orbit 1's line comes with it,
-# is there when orbit 2 is due, or comes with orbit 2's line.
+# A scorer that answers an orbit with two lines (sed writes the copy a moment later): the copy
+# comes with the answer, is there when the next orbit is due, or, when it comes just after
+# that orbit was written, is taken for its answer until a later orbit finds two lines.
 status_of eq-check scorer -g C4 --stream "${images[@]}" -- bash -c "$tmp/scorer.py --x /dev/null | sed -u p"
 [ "$status" -eq 2 ] &&
-  grep -q "the scorer 'bash' printed \(two lines for orbit [12] (frames [15] to [48])\|.* before it was given orbit 2 (frames 5 to 8)\)" "$tmp/err" ||
+  grep -q "the scorer 'bash' printed \(two lines for orbit [0-9]* (frames [0-9]* to [0-9]*)\|.* before it was given orbit [0-9]* (frames [0-9]* to [0-9]*)\)" "$tmp/err" ||
   fail "scorer two lines: exit $status, $(cat "$tmp/err")"
 echo "eq-check_stream: ok"

@@ -164,8 +164,9 @@ TEST(IoClosedLoop, ACutJpegFrameNamesTheFrame) {
   const cv::Mat photo = random_image(32, 32, CV_8UC3, 3);
   const std::string one = encoded(photo, Format::jpeg);
   const std::string path = iotest::temp_dir() + "/cut-jpeg";
+  // From 3 bytes on (ff d8 ff): fewer cannot be told from a trailer, which is ignored.
   for (std::size_t length :
-       {std::size_t(1), std::size_t(3), std::size_t(30), one.size() / 2, one.size() - 1}) {
+       {std::size_t(3), std::size_t(4), std::size_t(30), one.size() / 2, one.size() - 1}) {
     iotest::write_file(path, one + one.substr(0, length));
     FrameReader reader(path);
     ASSERT_TRUE(reader.next());
