@@ -129,33 +129,21 @@ for fmt in png pam; do
 done
 
 # 3. Policies out of step: the frame is named, the run ends with status 2, nothing hangs.
-run_loop() {  # NAME TEXT POLICY-ARGS...: the loop must fail (2) with TEXT on stderr
-  local name=$1 text=$2
-  shift 2
-  rm -f "$tmp/rec" && mkfifo "$tmp/rec"
-  timeout -k 5 120 "$python" "$loop/driver.py" --steps 20 --format pam --timeout 5 -- bash -c \
-    "eq-canon -g C4 -o pam -t '$tmp/rec' | $policy $* | eq-uncanon -t '$tmp/rec' -s '$schema'" \
-    >"$tmp/out" 2>"$tmp/err"
-  local status=$?
-  if [ "$status" -eq 2 ] && grep -qF -- "$text" "$tmp/err"; then
-    ok "$name"
-  else
-    echo "  status $status" >>"$tmp/err"
-    bad "$name: expected status 2 and '$text'" "$tmp/err"
-  fi
-}
-run_loop "two lines for frame 5" "eq-uncanon: standard input line 6: an action came before frame 6" --extra-line-at 5
-run_loop "garbage for frame 7" "eq-uncanon: frame 7: standard input line 7" --garbage-at 7
-run_loop "no line for frame 4 (the driver's timeout)" "step 4" --no-line-at 4
-
-# The same policies in a batch through a FIFO: a missing or extra line shows at the end.
+# out_of_step NAME TEXT loop|batch POLICY-ARGS...: the driver's loop (20 steps), or a batch of
+# six frames, through eq-canon | policy | eq-uncanon with FIFO records, must exit 2 with TEXT
+# on stderr.
 for n in 1 2 3 4 5 6; do cat "$tmp/f$((n % 3 + 1)).pam"; done >"$tmp/six.pam"
-batch() {  # NAME TEXT POLICY-ARGS...
-  local name=$1 text=$2
-  shift 2
+out_of_step() {
+  local name=$1 text=$2 how=$3
+  shift 3
+  local pipeline="eq-canon -g C4 -o pam -t '$tmp/rec' | $policy $* | eq-uncanon -t '$tmp/rec' -s '$schema'"
   rm -f "$tmp/rec" && mkfifo "$tmp/rec"
-  timeout -k 5 60 bash -c "eq-canon -g C4 -o pam -t '$tmp/rec' '$tmp/six.pam' | $policy $* |
-    eq-uncanon -t '$tmp/rec' -s '$schema'" >"$tmp/out" 2>"$tmp/err"
+  if [ "$how" = loop ]; then
+    timeout -k 5 120 "$python" "$loop/driver.py" --steps 20 --format pam --timeout 5 -- \
+      bash -c "$pipeline" >"$tmp/out" 2>"$tmp/err"
+  else
+    timeout -k 5 60 bash -c "$pipeline" <"$tmp/six.pam" >"$tmp/out" 2>"$tmp/err"
+  fi
   local status=$?
   if [ "$status" -eq 2 ] && grep -qF -- "$text" "$tmp/err"; then
     ok "$name"
@@ -164,8 +152,13 @@ batch() {  # NAME TEXT POLICY-ARGS...
     bad "$name: expected status 2 and '$text'" "$tmp/err"
   fi
 }
-batch "batch: no line for frame 3" "eq-uncanon: frame 6 got no action" --no-line-at 3
-batch "batch: crash at frame 4" "eq-uncanon: frame 4 got no action" --crash-at 4
+out_of_step "two lines for frame 5" "eq-uncanon: standard input line 6: an action came before frame 6" \
+  loop --extra-line-at 5
+out_of_step "garbage for frame 7" "eq-uncanon: frame 7: standard input line 7" loop --garbage-at 7
+out_of_step "no line for frame 4 (the driver's timeout)" "step 4" loop --no-line-at 4
+# In a batch a missing line shows at the end.
+out_of_step "batch: no line for frame 3" "eq-uncanon: frame 6 got no action" batch --no-line-at 3
+out_of_step "batch: crash at frame 4" "eq-uncanon: frame 4 got no action" batch --crash-at 4
 rm -f "$tmp/rec" && mkfifo "$tmp/rec"
 printf '%s\n' '{"pick":[1,2],"angle":0}' | timeout -k 5 20 eq-uncanon -t "$tmp/rec" -s "$schema" \
   >"$tmp/out" 2>"$tmp/err"
