@@ -168,6 +168,20 @@ if [ "$status" -eq 2 ] && grep -q "frame 1" "$tmp/err" && [ ! -s "$tmp/out" ]; t
 else
   bad "records that never come (status $status)" "$tmp/err"
 fi
+# Several cameras (eq(7)): the first camera's records, through tee, turn the second camera's
+# frames with --apply while eq-uncanon maps the actions; the same as a batch with a file.
+rm -f "$tmp/rec" "$tmp/rec2" && mkfifo "$tmp/rec" "$tmp/rec2"
+timeout -k 5 60 bash -c "eq-canon --apply '$tmp/rec2' -o pam '$tmp/six.pam' > '$tmp/cam2-canon.pam' &
+  eq-canon -g C4 -o pam -t >(tee '$tmp/rec2' > '$tmp/rec') '$tmp/six.pam' | $policy |
+  eq-uncanon -t '$tmp/rec' -s '$schema' > '$tmp/cam-actions.jsonl'; wait" 2>"$tmp/err" &&
+  eq-canon -g C4 -o pam -t "$tmp/six.jsonl" "$tmp/six.pam" >/dev/null &&
+  eq-canon --apply "$tmp/six.jsonl" -o pam "$tmp/six.pam" | cmp -s - "$tmp/cam2-canon.pam" &&
+  [ "$(wc -l <"$tmp/cam-actions.jsonl")" = 6 ]
+if [ $? -eq 0 ]; then
+  ok "two cameras, one record stream"
+else
+  bad "two cameras, one record stream" "$tmp/err"
+fi
 # A record FIFO whose reader comes late: eq-canon waits for it and no record is lost, although
 # the run would be over long before.
 rm -f "$tmp/rec" && mkfifo "$tmp/rec"
