@@ -7,7 +7,7 @@ trap 'rm -rf "$tmp"' EXIT
 fail=0
 py=/usr/bin/python3
 [ -f /usr/lib/python3/dist-packages/skimage/data/astronaut.png ] || {
-  echo "SKIP: python3-skimage is not installed"; exit 0; }
+  echo "SKIP: python3-skimage is not installed" >&2; exit 77; }
 
 # 60 frames of different sizes (1x1 .. 59x37) and contents, as one PAM stream: workers finish
 # out of order, since the frames cost different amounts.

@@ -13,7 +13,7 @@ python=/usr/bin/python3
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-[ -r "$data/chelsea.png" ] || { echo "SKIP: python3-skimage is not installed"; exit 0; }
+[ -r "$data/chelsea.png" ] || { echo "SKIP: python3-skimage is not installed" >&2; exit 77; }
 
 # The tools do not link opencv_dnn; the plug-in does, and only it.
 for tool in eq-score eq-canon eq-check; do

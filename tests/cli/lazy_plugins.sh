@@ -10,7 +10,7 @@ python=/usr/bin/python3
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-[ -r "$data/chelsea.png" ] || { echo "SKIP: python3-skimage is not installed"; exit 0; }
+[ -r "$data/chelsea.png" ] || { echo "SKIP: python3-skimage is not installed" >&2; exit 77; }
 
 for tool in eq-orbit eq-score eq-canon eq-uncanon eq-fit; do
   [ "$(ldd "$EQ_BIN/$tool" | grep -c libopencv_imgproc || true)" -eq 0 ] \

@@ -10,7 +10,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
 [ -f /usr/lib/python3/dist-packages/skimage/data/chelsea.png ] || {
-  echo "SKIP: python3-skimage is not installed"; exit 0; }
+  echo "SKIP: python3-skimage is not installed" >&2; exit 77; }
 
 check() {  # NAME EXPECTED GOT
   if [ "$2" != "$3" ]; then
