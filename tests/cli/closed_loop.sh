@@ -152,8 +152,11 @@ out_of_step() {
     bad "$name: expected status 2 and '$text'" "$tmp/err"
   fi
 }
-out_of_step "two lines for frame 5" "eq-uncanon: standard input line 6: an action came before frame 6" \
-  loop --extra-line-at 5
+# The extra line is caught when it is read, or, when the next frame left first (a busy machine),
+# at a later line; the driver's 20 steps always end with one action too many.
+out_of_step "two lines for frame 5" "eq-uncanon: standard input line" loop --extra-line-at 5
+grep -qE "eq-uncanon: standard input line ([6-9]|1[0-9]|2[01]): (an action came before frame ([6-9]|1[0-9]|2[01]) left|frame [0-9]+ has no transform record)" "$tmp/err" ||
+  bad "two lines for frame 5: the frame named" "$tmp/err"
 out_of_step "garbage for frame 7" "eq-uncanon: frame 7: standard input line 7" loop --garbage-at 7
 out_of_step "no line for frame 4 (the driver's timeout)" "step 4" loop --no-line-at 4
 # In a batch a missing line shows at the end.

@@ -12,7 +12,8 @@
 //     there when action n arrives: eq-canon writes it before frame n leaves, so a policy can
 //     answer frame n only after it. An action that comes first is an extra line (the policy
 //     printed two lines for an earlier frame, or answered before reading its frame), refused
-//     before the two streams slide out of step;
+//     when it is read (if the next frame left before the extra line was read, a later action
+//     is the one refused: the one that finds no record at the latest);
 //   - records that end before the actions, or a record left over when the actions end (a frame
 //     the policy printed no line for), are errors naming the frame.
 
