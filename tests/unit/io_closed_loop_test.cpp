@@ -134,8 +134,9 @@ TEST(IoClosedLoop, JpegFramesFormAStreamWithOtherFormats) {
   std::vector<Format> formats;
   while (auto frame = reader.next()) {
     formats.push_back(frame->format);
-    if (frame->format == Format::jpeg)
+    if (frame->format == Format::jpeg) {
       EXPECT_LE(max_difference(frame->image, photo), 3);
+    }
   }
   EXPECT_EQ(formats, (std::vector<Format>{Format::png, Format::jpeg, Format::jpeg, Format::pam,
                                           Format::jpeg}));
