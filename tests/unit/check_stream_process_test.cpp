@@ -13,6 +13,7 @@
 #include <fstream>
 #include <opencv2/core.hpp>
 #include <sstream>
+#include <thread>
 
 #include "eq/check/command_scorer.hpp"
 #include "eq/check/policy.hpp"
@@ -101,12 +102,20 @@ TEST(CheckStreamProcess, ATimeoutKillsTheWholeProcessGroup) {
                   "was killed"))
       << message;
   const pid_t pid = std::stoi(read_file(grandchild));
-  // Killed: gone, or a zombie that nobody reaps in this container.
+  // Killed: gone, or a zombie that nobody reaps in this container. SIGKILL is delivered
+  // asynchronously, so on a loaded machine the grandchild may still be running (state R) for a
+  // moment after kill() returned: wait up to 5 s for it to die, but no longer.
   std::string state;
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  if (stat) {
-    std::string skip;
-    stat >> skip >> skip >> state;
+  for (const auto deadline = Clock::now() + std::chrono::seconds(5);;) {
+    state.clear();
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    if (stat) {
+      std::string skip;
+      stat >> skip >> skip >> state;
+    }
+    if (state.empty() || state == "Z" || Clock::now() > deadline)
+      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   EXPECT_TRUE(state.empty() || state == "Z") << "the grandchild " << pid << " is " << state;
   EXPECT_TRUE(
