@@ -6,9 +6,12 @@
 #
 # What counts as an example: inside every .EX ... .EE block of the page, a line that starts
 # with "$ " is a command; a command line ending in a backslash continues on the next line.
-# A line "(exit status N)" right after a command says the command must exit with exactly N;
-# otherwise it must exit 0. Every other line of the block (expected output, comments) and
-# every roff request inside it is ignored. Roff escapes in commands are undone: \- -> -,
+# A line "(exit status N)" after a command (before the next) says the command must exit with
+# exactly N; otherwise it must exit 0. The other lines after a command, up to the next command
+# or the block's end, are its output as the page prints it: when there are any, what the
+# command writes on stdout and stderr together must match them by the rules of
+# tests/man/match_output.pl (white space does not count; "..." stands for any text). Roff
+# requests inside a block are ignored. Roff escapes in commands are undone: \- -> -,
 # \e -> \, \(aq -> ', \(dq -> ", \(rs -> \, \(ga -> `, \(ti -> ~, \(ha -> ^, \& -> nothing,
 # "\ " -> space.
 #
@@ -22,7 +25,7 @@
 # with the page's).
 #
 # Exit 0 when every command exits as expected; 1 when one does not (saying which page, which
-# command, and its stderr); 2 for bad usage or when the fixtures cannot be made.
+# command, and its output); 2 for bad usage or when the fixtures cannot be made.
 set -uo pipefail
 
 page=${1:?usage: run_examples.sh PAGE}
@@ -94,13 +97,17 @@ while (my $line = <$in>) {
   }
   if (defined $last && $text =~ /^\(exit status (\d+)\)\s*$/) {
     $cmds[$last]{status} = $1;
+    next;
   }
-  $last = undef;
+  # Any other line after a command, up to the next command or the block's end, is its output.
+  $cmds[$last]{out} .= "$text\n" if defined $last;
 }
 my $n = 0;
 for my $c (@cmds) {
   ++$n;
-  for (['', $c->{text} . "\n"], ['.status', "$c->{status}\n"], ['.line', "$c->{line}\n"]) {
+  my @files = (['', $c->{text} . "\n"], ['.status', "$c->{status}\n"], ['.line', "$c->{line}\n"]);
+  push @files, ['.out', $c->{out}] if defined $c->{out} && $c->{out} =~ /\S/;
+  for (@files) {
     open(my $f, '>', "$out/$n$_->[0]") or die "$out/$n: $!\n";
     print $f $_->[1];
     close $f;
@@ -119,23 +126,30 @@ for ((n = 1; n <= count; ++n)); do
   cmd=$(cat "$tmp/cmds/$n")
   want=$(cat "$tmp/cmds/$n.status")
   line=$(cat "$tmp/cmds/$n.line")
-  (cd "$tmp/work" && timeout 300 bash -e -o pipefail -c "$cmd") \
-    </dev/null >"$tmp/stdout" 2>"$tmp/stderr"
+  # stdout and stderr into one file, in the order a terminal shows them.
+  (cd "$tmp/work" && timeout 300 bash -e -o pipefail -c "$cmd") </dev/null >"$tmp/output" 2>&1
   got=$?
   if [ "${EQ_EXAMPLES_VERBOSE:-0}" = 1 ]; then
     printf '$ %s\n' "$cmd"
-    cat "$tmp/stdout" "$tmp/stderr"
+    cat "$tmp/output"
     [ "$got" -eq 0 ] || echo "(exit status $got)"
   fi
   if [ "$got" -ne "$want" ]; then
     echo "run_examples.sh: $name:$line: example $n exited $got, expected $want:" >&2
     printf '  $ %s\n' "$cmd" >&2
-    if [ -s "$tmp/stderr" ]; then
-      echo "  its stderr:" >&2
-      head -n 20 "$tmp/stderr" | sed 's/^/    /' >&2
+    if [ -s "$tmp/output" ]; then
+      echo "  its output:" >&2
+      head -n 20 "$tmp/output" | sed 's/^/    /' >&2
     fi
     failed=1
     break  # later examples may need this one's output
+  fi
+  if [ -f "$tmp/cmds/$n.out" ] && ! perl "$here/match_output.pl" "$tmp/cmds/$n.out" "$tmp/output" 2>"$tmp/mismatch"; then
+    echo "run_examples.sh: $name:$line: example $n printed other than the page says:" >&2
+    printf '  $ %s\n' "$cmd" >&2
+    cat "$tmp/mismatch" >&2
+    failed=1
+    break
   fi
 done
 
