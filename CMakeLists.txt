@@ -17,6 +17,12 @@ option(EQ_BUILD_TESTS "Build the unit tests" ON)
 option(EQ_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 option(EQ_BUILD_BENCH "Build the Google Benchmark kernels of bench/ (when libbenchmark is there)" ON)
 option(EQ_PCH "Precompile the heavy third-party headers (OpenCV, Eigen, nlohmann-json)" ON)
+# A unity build compiles the library's sources in batches of at most EQ_UNITY_BATCH files of one
+# folder, each batch one translation unit: a fresh build (make check, make demo, CI) parses the
+# heavy headers a few times instead of ninety. Turn it off while editing the library, where it rebuilds a whole batch for one
+# file. Its rule for the sources: names in anonymous namespaces are specific to their file.
+option(EQ_UNITY "Build the library as a unity build (batches of EQ_UNITY_BATCH sources)" ON)
+set(EQ_UNITY_BATCH 16 CACHE STRING "Sources per unity batch of the library")
 
 include(GNUInstallDirs)
 
@@ -63,11 +69,35 @@ target_link_libraries(eqlib
   PUBLIC opencv_core Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE eq_warnings PNG::PNG JPEG::JPEG PkgConfig::LIBDEFLATE Threads::Threads ${CMAKE_DL_LIBS})
 # Third-party headers only: our own headers stay out, so a missing include still fails to build
-# with EQ_PCH=OFF (which the sanitizer build uses).
+# with EQ_PCH=OFF.
 set(EQ_PCH_HEADERS <opencv2/core.hpp> <opencv2/imgproc.hpp> <nlohmann/json.hpp> <Eigen/Dense>
                    <string> <vector> <filesystem> <functional> <optional>)
 if(EQ_PCH)
   target_precompile_headers(eqlib PRIVATE ${EQ_PCH_HEADERS})
+endif()
+if(EQ_UNITY)
+  # Batches never span two folders of lib/eq/: a tool links only the objects of libeqlib.a it
+  # uses, and a batch is one object, so a batch that mixed folders would pull one folder's code
+  # into tools that use only the other. check/ (eq-check's audits, whose contact sheets call
+  # imgproc, which only eq-check links) would then reach every tool.
+  # Per folder: ceil(n / EQ_UNITY_BATCH) batches of about equal size.
+  foreach(pass count assign)
+    foreach(source ${EQ_LIB_SOURCES})
+      file(RELATIVE_PATH folder ${CMAKE_SOURCE_DIR}/lib ${source})
+      get_filename_component(folder ${folder} DIRECTORY)
+      string(MAKE_C_IDENTIFIER "${folder}" folder)
+      if(pass STREQUAL "count")
+        math(EXPR eq_unity_n_${folder} "0${eq_unity_n_${folder}} + 1")
+        set(eq_unity_i_${folder} 0)
+      else()
+        math(EXPR batches "(${eq_unity_n_${folder}} + ${EQ_UNITY_BATCH} - 1) / ${EQ_UNITY_BATCH}")
+        math(EXPR batch "${eq_unity_i_${folder}} * ${batches} / ${eq_unity_n_${folder}}")
+        math(EXPR eq_unity_i_${folder} "${eq_unity_i_${folder}} + 1")
+        set_source_files_properties(${source} PROPERTIES UNITY_GROUP "${folder}_${batch}")
+      endif()
+    endforeach()
+  endforeach()
+  set_target_properties(eqlib PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 endif()
 
 # Plug-ins: shared objects loaded with dlopen only when a tool needs them, so that a tool pays

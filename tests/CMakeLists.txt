@@ -14,6 +14,11 @@ target_include_directories(eq_unit_tests PRIVATE unit)
 if(EQ_PCH)
   target_precompile_headers(eq_unit_tests PRIVATE ${EQ_PCH_HEADERS} <gtest/gtest.h>)
 endif()
+if(EQ_UNITY)
+  # As the library (../CMakeLists.txt): file-local names are specific to their file.
+  set_target_properties(eq_unit_tests PROPERTIES UNITY_BUILD ON
+                                                 UNITY_BUILD_BATCH_SIZE ${EQ_UNITY_BATCH})
+endif()
 target_compile_definitions(eq_unit_tests PRIVATE EQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 if(EQ_PLUGINS)
   add_dependencies(eq_unit_tests ${EQ_PLUGINS})

@@ -17,7 +17,7 @@ __extension__ typedef __int128 Wide;
 constexpr double kQuantisationSteps = 1 << 20;
 
 // The exact sums that define the point: t = (x, y) / weight.
-struct Moments {
+struct PixelSums {
   Wide weight = 0;
   Wide x = 0;
   Wide y = 0;
@@ -64,21 +64,21 @@ void visit_weights(const cv::Mat& image, double background, bool integral, doubl
 }
 
 // The sums of all three modes, in one pass.
-struct AllMoments {
-  Moments mass, foreground, peak;
-  const Moments& of(Translation mode) const {
+struct AllPixelSums {
+  PixelSums mass, foreground, peak;
+  const PixelSums& of(Translation mode) const {
     return mode == Translation::mass ? mass : mode == Translation::foreground ? foreground : peak;
   }
 };
 
-void add(Moments& m, std::int64_t weight, int x, int y) {
+void add(PixelSums& m, std::int64_t weight, int x, int y) {
   m.weight += weight;
   m.x += static_cast<Wide>(weight) * x;
   m.y += static_cast<Wide>(weight) * y;
 }
 
 template <typename T>
-AllMoments moments_of(const cv::Mat& image, double background) {
+AllPixelSums moments_of(const cv::Mat& image, double background) {
   const bool integral = image.depth() != CV_32F && background == std::floor(background) &&
                         std::abs(background) <= 1e9;
   double scale = 1.0;
@@ -88,7 +88,7 @@ AllMoments moments_of(const cv::Mat& image, double background) {
       return {};
     scale = kQuantisationSteps / largest;
   }
-  AllMoments m;
+  AllPixelSums m;
   std::int64_t best = 0;
   visit_weights<T>(image, background, integral, scale, [&](int x, int y, std::int64_t w) {
     if (w <= 0)
@@ -105,7 +105,7 @@ AllMoments moments_of(const cv::Mat& image, double background) {
   return m;
 }
 
-AllMoments image_moments(const cv::Mat& image, double background) {
+AllPixelSums image_moments(const cv::Mat& image, double background) {
   if (image.empty())
     return {};
   switch (image.depth()) {
@@ -211,7 +211,7 @@ std::optional<cv::Point2d> centring_point(const cv::Mat& image, Translation mode
                                           double background) {
   if (mode == Translation::none)
     return std::nullopt;
-  const Moments m = image_moments(image, background).of(mode);
+  const PixelSums m = image_moments(image, background).of(mode);
   if (m.weight == 0)
     return std::nullopt;
   const auto w = static_cast<long double>(m.weight);
@@ -223,8 +223,8 @@ cv::Point centring_shift(const cv::Mat& image, const Canvas& canvas, Translation
                          double background) {
   if (mode == Translation::none)
     return {0, 0};
-  const AllMoments all = image_moments(image, background);
-  const Moments& m = all.of(mode);
+  const AllPixelSums all = image_moments(image, background);
+  const PixelSums& m = all.of(mode);
   if (m.weight == 0)
     return {0, 0};
   std::vector<std::pair<Wide, Wide>> x_breakers, y_breakers;

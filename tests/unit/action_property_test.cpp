@@ -12,9 +12,7 @@
 namespace eq::action {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
-const Schema& schema() {
+const Schema& property_schema() {
   static const Schema s = Schema::from_json(Json::parse(R"({"fields": [
       {"path": "/pick", "type": "pixel_point"},
       {"path": "/place", "type": "pixel_point", "order": "yx"},
@@ -101,7 +99,7 @@ double numeric_gap(const Json& a, const Json& b) {
 
 double worst_distance(const Json& a, const Json& b) {
   double worst = 0;
-  for (const auto& d : schema().compare(a, b)) {
+  for (const auto& d : property_schema().compare(a, b)) {
     worst = std::max(worst, d.distance);
   }
   return worst;
@@ -112,9 +110,12 @@ TEST(ActionProperty, MapThenInverseIsTheIdentity) {
   for (int trial = 0; trial < 500; ++trial) {
     const Json a = random.action();
     const TransformRecord r = random.record();
-    const Json canonical = schema().apply(a, r.to_canonical);
-    EXPECT_LT(numeric_gap(schema().apply(canonical, r.from_canonical), a), 1e-12) << a.dump();
-    EXPECT_LT(numeric_gap(schema().apply(schema().apply(a, r.from_canonical), r.to_canonical), a),
+    const Json canonical = property_schema().apply(a, r.to_canonical);
+    EXPECT_LT(numeric_gap(property_schema().apply(canonical, r.from_canonical), a), 1e-12)
+        << a.dump();
+    EXPECT_LT(numeric_gap(property_schema().apply(property_schema().apply(a, r.from_canonical),
+                                                  r.to_canonical),
+                          a),
               1e-12);
     EXPECT_EQ(canonical["note"], "keep me");
     EXPECT_EQ(canonical["gripper"], a["gripper"]);
@@ -132,9 +133,10 @@ TEST(ActionProperty, MappingTwiceIsMappingByTheProduct) {
         const Affine2 first = Affine2::about(group.linear(g), centre);
         const Affine2 second = Affine2::about(group.linear(h), centre);
         const Affine2 product = Affine2::about(group.linear(group.compose(h, g)), centre);
-        const Json twice = schema().apply(schema().apply(a, first), second);
-        EXPECT_LT(worst_distance(twice, schema().apply(a, product)), 1e-9) << name << g << h;
-        EXPECT_LT(worst_distance(twice, schema().apply(a, second * first)), 1e-9);
+        const Json twice = property_schema().apply(property_schema().apply(a, first), second);
+        EXPECT_LT(worst_distance(twice, property_schema().apply(a, product)), 1e-9)
+            << name << g << h;
+        EXPECT_LT(worst_distance(twice, property_schema().apply(a, second * first)), 1e-9);
       }
     }
   }
@@ -148,7 +150,8 @@ TEST(ActionProperty, AnglesFollowTheirDirectionVectors) {
     const Affine2 map = random.record().from_canonical;
     const double got = angle.apply(Json{{"t", t}}, map)["t"].get<double>();
     const Eigen::Vector2d d = map.apply_vector(Eigen::Vector2d(std::cos(t), -std::sin(t)));
-    EXPECT_LT(std::abs(std::remainder(got - std::atan2(-d.y(), d.x()), 2 * kPi)), 1e-12);
+    EXPECT_LT(std::abs(std::remainder(got - std::atan2(-d.y(), d.x()), 2 * std::numbers::pi)),
+              1e-12);
   }
 }
 
@@ -163,7 +166,7 @@ TEST(ActionProperty, DegreesRadiansSensesAndOrdersAgree) {
     const Json p = random.pixel();
     const Json swapped = Json::array({p[1], p[0]});
     const Json out = s.apply({{"rad", t},
-                              {"deg", t * 180 / kPi},
+                              {"deg", t * 180 / std::numbers::pi},
                               {"cw", -t},
                               {"xy", p},
                               {"yx", swapped},
@@ -171,7 +174,9 @@ TEST(ActionProperty, DegreesRadiansSensesAndOrdersAgree) {
                               {"vyx", swapped}},
                              random.record().from_canonical);
     const double rad = out["rad"].get<double>();
-    EXPECT_LT(std::abs(std::remainder(out["deg"].get<double>() - rad * 180 / kPi, 360)), 1e-9);
+    EXPECT_LT(
+        std::abs(std::remainder(out["deg"].get<double>() - rad * 180 / std::numbers::pi, 360)),
+        1e-9);
     EXPECT_NEAR(out["cw"].get<double>(), -rad, 1e-12);
     EXPECT_EQ(out["yx"], Json::array({out["xy"][1], out["xy"][0]}));
     EXPECT_EQ(out["vyx"], Json::array({out["vxy"][1], out["vxy"][0]}));

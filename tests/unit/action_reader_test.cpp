@@ -36,8 +36,8 @@ class TempFile {
   std::string m_path;
 };
 
-std::vector<std::string> read_all(const std::string& text,
-                                  std::vector<std::string>* where = nullptr) {
+std::vector<std::string> read_all_documents(const std::string& text,
+                                            std::vector<std::string>* where = nullptr) {
   TempFile file(text);
   DocumentReader reader(file.path(), "");
   std::vector<std::string> out;
@@ -52,27 +52,28 @@ std::vector<std::string> read_all(const std::string& text,
 
 TEST(ActionReader, ReadsOneDocumentOverManyLines) {
   std::vector<std::string> where;
-  EXPECT_EQ(read_all("\n{\n  \"b\": [1,\n 2],\n  \"a\": 0\n}\n", &where),
+  EXPECT_EQ(read_all_documents("\n{\n  \"b\": [1,\n 2],\n  \"a\": 0\n}\n", &where),
             (std::vector<std::string>{R"({"b":[1,2],"a":0})"}));
   EXPECT_EQ(where, (std::vector<std::string>{""}));
-  EXPECT_EQ(read_all("[1, 2]"), (std::vector<std::string>{"[1,2]"}));
+  EXPECT_EQ(read_all_documents("[1, 2]"), (std::vector<std::string>{"[1,2]"}));
 }
 
 TEST(ActionReader, ReadsJsonLines) {
   std::vector<std::string> where;
-  EXPECT_EQ(read_all("{\"a\": 1}\n\n{\"a\": 2}\r\n  [3]\n", &where),
+  EXPECT_EQ(read_all_documents("{\"a\": 1}\n\n{\"a\": 2}\r\n  [3]\n", &where),
             (std::vector<std::string>{R"({"a":1})", R"({"a":2})", "[3]"}));
   EXPECT_EQ(where, (std::vector<std::string>{" line 1", " line 3", " line 4"}));
-  EXPECT_TRUE(read_all("").empty());
-  EXPECT_TRUE(read_all("\n  \n").empty());
+  EXPECT_TRUE(read_all_documents("").empty());
+  EXPECT_TRUE(read_all_documents("\n  \n").empty());
 }
 
 TEST(ActionReader, NamesBadJson) {
   TempFile lines("{\"a\": 1}\n{\"a\": \n");
-  EXPECT_NE(
-      error_of([&] { read_all("{\"a\": 1}\n{\"a\": \n"); }).find("' line 2 is not valid JSON"),
-      std::string::npos);
-  const std::string truncated = error_of([&] { read_all("\n{\"a\": [1,\n2"); });
+  EXPECT_NE(error_of([&] {
+              read_all_documents("{\"a\": 1}\n{\"a\": \n");
+            }).find("' line 2 is not valid JSON"),
+            std::string::npos);
+  const std::string truncated = error_of([&] { read_all_documents("\n{\"a\": [1,\n2"); });
   EXPECT_NE(truncated.find("' is not valid JSON: parse error at line 3"), std::string::npos)
       << truncated;
   EXPECT_EQ(error_of([] { DocumentReader("/nonexistent/a.json", "the transform"); }),

@@ -14,8 +14,6 @@
 namespace eq::action {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 // R about x, y or z by t, typed in from the textbook (right-handed, CCW looking down the axis).
 Eigen::Matrix3d hand_rotation(int axis, double t) {
   const double c = std::cos(t);
@@ -64,7 +62,7 @@ TEST(ActionRotation, TwentyFourEulerNames) {
 
 TEST(ActionRotation, EulerMatchesHandComposedProducts) {
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> angle(-kPi, kPi);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
   for (const auto& name : all_orders()) {
     const EulerAxes axes = EulerAxes::parse(name, "w");
     for (int trial = 0; trial < 20; ++trial) {
@@ -89,15 +87,15 @@ TEST(ActionRotation, EulerFromMatrixIsInCanonicalRangeAndExact) {
       const Eigen::Matrix3d r = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
       const Eigen::Vector3d e = matrix_to_euler(r, axes);
       EXPECT_LT((euler_to_matrix(e, axes) - r).cwiseAbs().maxCoeff(), 1e-12) << name;
-      EXPECT_GT(e[0], -kPi);
-      EXPECT_LE(e[0], kPi);
-      EXPECT_GT(e[2], -kPi);
-      EXPECT_LE(e[2], kPi);
+      EXPECT_GT(e[0], -std::numbers::pi);
+      EXPECT_LE(e[0], std::numbers::pi);
+      EXPECT_GT(e[2], -std::numbers::pi);
+      EXPECT_LE(e[2], std::numbers::pi);
       if (axes.proper()) {
         EXPECT_GE(e[1], 0.0) << name;
-        EXPECT_LE(e[1], kPi) << name;
+        EXPECT_LE(e[1], std::numbers::pi) << name;
       } else {
-        EXPECT_LE(std::abs(e[1]), kPi / 2) << name;
+        EXPECT_LE(std::abs(e[1]), std::numbers::pi / 2) << name;
       }
       // Angles in the canonical ranges come back as they went in.
       const Eigen::Vector3d again = matrix_to_euler(euler_to_matrix(e, axes), axes);
@@ -109,7 +107,7 @@ TEST(ActionRotation, EulerFromMatrixIsInCanonicalRangeAndExact) {
 TEST(ActionRotation, GimbalLockKeepsTheRotation) {
   for (const auto& name : all_orders()) {
     const EulerAxes axes = EulerAxes::parse(name, "w");
-    const double middle = axes.proper() ? 0.0 : kPi / 2;
+    const double middle = axes.proper() ? 0.0 : std::numbers::pi / 2;
     const Eigen::Matrix3d r = euler_to_matrix(Eigen::Vector3d(0.3, middle, -0.5), axes);
     const Eigen::Vector3d e = matrix_to_euler(r, axes);
     EXPECT_LT((euler_to_matrix(e, axes) - r).cwiseAbs().maxCoeff(), 1e-9) << name;

@@ -17,7 +17,7 @@ namespace {
 
 using eq::test::error_of;
 
-Schema parse(const char* text) {
+Schema parse_schema(const char* text) {
   return Schema::from_json(Json::parse(text));
 }
 
@@ -29,7 +29,7 @@ Affine2 quarter_turn() {
 }
 
 TEST(ActionSchema, MapsNamedFieldsAndKeepsEverythingElse) {
-  const Schema schema = parse(R"({"fields": [
+  const Schema schema = parse_schema(R"({"fields": [
       {"path": "/pick", "type": "pixel_point"},
       {"path": "/place", "type": "pixel_point", "order": "yx"},
       {"path": "/push", "type": "pixel_vector"},
@@ -48,7 +48,7 @@ TEST(ActionSchema, MapsNamedFieldsAndKeepsEverythingElse) {
 }
 
 TEST(ActionSchema, SlicesPickComponentsOfAFlatArray) {
-  const Schema schema = parse(R"({"fields": [
+  const Schema schema = parse_schema(R"({"fields": [
       {"path": "/a", "type": "pixel_point", "slice": [0, 2]},
       {"path": "/a", "type": "planar_angle", "slice": [2, 3]},
       {"path": "/a", "type": "invariant", "slice": [3, 4]}]})");
@@ -103,19 +103,19 @@ TEST(ActionSchema, ComparesPerConcreteField) {
 }
 
 TEST(ActionSchema, NamesBadFields) {
-  EXPECT_EQ(error_of([] { parse(R"([1])"); }),
+  EXPECT_EQ(error_of([] { parse_schema(R"([1])"); }),
             "the schema must be a JSON object {\"fields\": [...]}, not [1]");
-  EXPECT_EQ(error_of([] { parse(R"({"field": []})"); }),
+  EXPECT_EQ(error_of([] { parse_schema(R"({"field": []})"); }),
             "the schema has an unknown key \"field\" (did you mean 'fields'?)");
-  EXPECT_EQ(error_of([] { parse(R"({})"); }), "the schema has no \"fields\"");
-  EXPECT_EQ(error_of([] { parse(R"({"fields": [{"type": "invariant"}]})"); }),
+  EXPECT_EQ(error_of([] { parse_schema(R"({})"); }), "the schema has no \"fields\"");
+  EXPECT_EQ(error_of([] { parse_schema(R"({"fields": [{"type": "invariant"}]})"); }),
             "the schema field 1 has no \"path\"");
-  EXPECT_EQ(error_of([] { parse(R"({"fields": [{"path": "/a"}]})"); }),
+  EXPECT_EQ(error_of([] { parse_schema(R"({"fields": [{"path": "/a"}]})"); }),
             "the schema field 1 (/a) has no \"type\"");
-  EXPECT_EQ(error_of([] { parse(R"({"fields": [{"path": "a", "type": "invariant"}]})"); }),
+  EXPECT_EQ(error_of([] { parse_schema(R"({"fields": [{"path": "a", "type": "invariant"}]})"); }),
             "the schema field 1 (a): the pointer 'a' must start with '/' (did you mean '/a'?)");
   EXPECT_EQ(
-      error_of([] { parse(R"({"fields": [{"path": "/a", "type": "pixel_piont"}]})"); }),
+      error_of([] { parse_schema(R"({"fields": [{"path": "/a", "type": "pixel_piont"}]})"); }),
       "the schema field 1 (/a): unknown field type 'pixel_piont' (did you mean "
       "'pixel_point'?); the types are pixel_point, pixel_vector, planar_angle, world_point, "
       "world_vector, yaw, quaternion, axis_angle, euler, rotation_matrix, pose, map, invariant");
@@ -203,7 +203,7 @@ TEST(ActionSchema, ReadsArgumentsInlineOrFromFiles) {
 }
 
 TEST(ActionSchema, AppendsAndCombines) {
-  Schema schema = parse(R"({"fields": [{"path": "/a", "type": "pixel_point"}]})");
+  Schema schema = parse_schema(R"({"fields": [{"path": "/a", "type": "pixel_point"}]})");
   EXPECT_FALSE(schema.empty());
   schema.append(Schema::from_shorthands({"/b=invariant"}));
   ASSERT_EQ(schema.fields().size(), 2u);

@@ -14,8 +14,6 @@
 namespace eq::action {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 // The value of /v after mapping {"v": value} with the field "/v=" + spec.
 Json map_value(const std::string& spec, const Json& value, const Affine2& map) {
   const Schema schema = Schema::from_shorthands({"/v=" + spec});
@@ -120,7 +118,7 @@ double direction_angle(const Eigen::Vector2d& d) {
 
 // |a - b| modulo 2 pi.
 double angle_gap(double a, double b) {
-  return std::abs(std::remainder(a - b, 2 * kPi));
+  return std::abs(std::remainder(a - b, 2 * std::numbers::pi));
 }
 
 TEST(ActionAngle, QuarterTurnsAndMirrorsByHand) {
@@ -128,15 +126,15 @@ TEST(ActionAngle, QuarterTurnsAndMirrorsByHand) {
   const auto angle = [&](const char* group, int element) {
     return map_value("planar_angle", t, record_5x3(group, element).to_canonical).get<double>();
   };
-  EXPECT_NEAR(angle("C4", 1), t + kPi / 2, 1e-15);
-  EXPECT_NEAR(angle("C4", 2), t - kPi, 1e-15);  // a half turn moves [0, pi) down
-  EXPECT_NEAR(angle("C4", 3), t - kPi / 2, 1e-15);
-  EXPECT_NEAR(angle("D4", 4), kPi - t, 1e-15);       // f: right becomes left
-  EXPECT_NEAR(angle("D4", 5), -kPi / 2 - t, 1e-15);  // r f: right -> left -> down
-  EXPECT_NEAR(angle("D4", 6), -t, 1e-15);            // r^2 f mirrors y
-  EXPECT_NEAR(angle("D4", 7), kPi / 2 - t, 1e-15);
+  EXPECT_NEAR(angle("C4", 1), t + std::numbers::pi / 2, 1e-15);
+  EXPECT_NEAR(angle("C4", 2), t - std::numbers::pi, 1e-15);  // a half turn moves [0, pi) down
+  EXPECT_NEAR(angle("C4", 3), t - std::numbers::pi / 2, 1e-15);
+  EXPECT_NEAR(angle("D4", 4), std::numbers::pi - t, 1e-15);       // f: right becomes left
+  EXPECT_NEAR(angle("D4", 5), -std::numbers::pi / 2 - t, 1e-15);  // r f: right -> left -> down
+  EXPECT_NEAR(angle("D4", 6), -t, 1e-15);                         // r^2 f mirrors y
+  EXPECT_NEAR(angle("D4", 7), std::numbers::pi / 2 - t, 1e-15);
   EXPECT_NEAR(map_value("planar_angle", -0.5, record_5x3("C4", 2).to_canonical).get<double>(),
-              kPi - 0.5, 1e-15);
+              std::numbers::pi - 0.5, 1e-15);
   EXPECT_EQ(map_value("planar_angle,units=deg", 30, record_5x3("C4", 1).to_canonical), 120.0);
   EXPECT_EQ(map_value("planar_angle,units=deg", 30, record_5x3("D4", 4).to_canonical), 150.0);
   EXPECT_EQ(map_value("planar_angle,units=deg,sense=cw", 30, record_5x3("C4", 1).to_canonical),
@@ -147,7 +145,7 @@ TEST(ActionAngle, FollowsEigenRotation2D) {
   // Eigen's Rotation2D turns CCW in y-up coordinates; displayed CCW in y-down pixels is the same
   // turn seen through S = diag(1, -1).
   const Eigen::Matrix2d S = Eigen::Vector2d(1, -1).asDiagonal();
-  for (double turn : {0.0, 0.4, 1.9, -2.2, kPi / 2, 3.0}) {
+  for (double turn : {0.0, 0.4, 1.9, -2.2, std::numbers::pi / 2, 3.0}) {
     for (bool mirror : {false, true}) {
       Eigen::Matrix2d up = Eigen::Rotation2D<double>(turn).toRotationMatrix();
       if (mirror) {
@@ -171,7 +169,7 @@ TEST(ActionAngle, FollowsEigenRotation2D) {
 
 TEST(ActionAngle, IsNotWrappedUnlessAsked) {
   const Affine2 r1 = record_5x3("C4", 1).to_canonical;
-  EXPECT_NEAR(map_value("planar_angle", 3.0, r1).get<double>(), 3.0 + kPi / 2, 1e-15);
+  EXPECT_NEAR(map_value("planar_angle", 3.0, r1).get<double>(), 3.0 + std::numbers::pi / 2, 1e-15);
   EXPECT_EQ(map_value("planar_angle,units=deg", 350, r1), 440.0);
   EXPECT_EQ(map_value("planar_angle,units=deg,wrap=[0,360]", 350, r1), 80.0);
   EXPECT_EQ(map_value("planar_angle,units=deg,wrap=[-180,180]", 100, r1), -170.0);
@@ -179,7 +177,7 @@ TEST(ActionAngle, IsNotWrappedUnlessAsked) {
   EXPECT_EQ(map_value("planar_angle,units=deg,period=180,wrap=[-90,90]", 10, r1), -80.0);
   const double w =
       map_value("planar_angle,wrap=[-3.141592653589793,3.141592653589793]", 3.0, r1).get<double>();
-  EXPECT_NEAR(w, 3.0 + kPi / 2 - 2 * kPi, 1e-12);
+  EXPECT_NEAR(w, 3.0 + std::numbers::pi / 2 - 2 * std::numbers::pi, 1e-12);
 }
 
 TEST(ActionAngle, DistancesAreModuloThePeriod) {
@@ -192,7 +190,7 @@ TEST(ActionAngle, DistancesAreModuloThePeriod) {
   EXPECT_NEAR(gap("planar_angle,units=deg", 10, 730), 0, 1e-12);
   EXPECT_NEAR(gap("planar_angle,units=deg,period=180", 170, -10), 0, 1e-12);
   EXPECT_NEAR(gap("planar_angle,units=deg,period=90", 10, 95), 5, 1e-12);
-  EXPECT_NEAR(gap("planar_angle", 0.1, 2 * kPi - 0.1), 0.2, 1e-12);
+  EXPECT_NEAR(gap("planar_angle", 0.1, 2 * std::numbers::pi - 0.1), 0.2, 1e-12);
   EXPECT_NEAR(gap("planar_angle,sense=cw", 0.1, 0.4), 0.3, 1e-12);
 }
 

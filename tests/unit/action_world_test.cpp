@@ -23,7 +23,6 @@
 namespace eq::action {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kRavensPixel = 0.003125;
 
 const char* const kRavensCalibration =
@@ -57,7 +56,7 @@ TEST(ActionWorld, RavensOnScreenCounterClockwiseIsWorldClockwise) {
   EXPECT_NEAR(l(0, 1), 1, 1e-12);
   EXPECT_NEAR(l(1, 0), -1, 1e-12);
   EXPECT_NEAR(l(1, 1), 0, 1e-12);
-  EXPECT_NEAR(map.world->angle(), -kPi / 2, 1e-12);
+  EXPECT_NEAR(map.world->angle(), -std::numbers::pi / 2, 1e-12);
   EXPECT_FALSE(map.world->mirrors());
   // The canvas calibration is derived: 320 x 320 at offset (80, 0), x from 0.25 - 80 s = 0.
   const Affine2 canvas = calibration.canonical_for(record);
@@ -170,7 +169,7 @@ Json numbers(const std::vector<double>& v) {
 
 Json random_action(std::mt19937& rng, bool orientations) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::uniform_real_distribution<double> a(-kPi, kPi);
+  std::uniform_real_distribution<double> a(-std::numbers::pi, std::numbers::pi);
   const Eigen::Quaterniond q = Eigen::Quaterniond::UnitRandom();
   const Eigen::Matrix3d r = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
   const Eigen::Vector3d e = matrix_to_euler(r, EulerAxes::parse("xyz", "w"));
@@ -179,7 +178,7 @@ Json random_action(std::mt19937& rng, bool orientations) {
                  {"p2", numbers({0.5 * u(rng), 0.5 * u(rng)})},
                  {"v", numbers({u(rng), u(rng), u(rng)})},
                  {"yaw", a(rng)},
-                 {"yawd", a(rng) * 180 / kPi},
+                 {"yawd", a(rng) * 180 / std::numbers::pi},
                  {"keep", "untouched"}};
   if (orientations) {
     action["q"] = numbers({q.x(), q.y(), q.z(), q.w()});
@@ -187,7 +186,8 @@ Json random_action(std::mt19937& rng, bool orientations) {
     action["aa"] = numbers({big.x(), big.y(), big.z()});
     action["aad"] = numbers({u(rng), u(rng), u(rng)});
     action["e"] = numbers({e.x(), e.y(), e.z()});
-    const Eigen::Vector3d zyz = matrix_to_euler(r, EulerAxes::parse("ZYZ", "w")) * 180 / kPi;
+    const Eigen::Vector3d zyz =
+        matrix_to_euler(r, EulerAxes::parse("ZYZ", "w")) * 180 / std::numbers::pi;
     action["E"] = numbers({zyz.x(), zyz.y(), zyz.z()});
     action["m"] =
         Json::array({numbers({r(0, 0), r(0, 1), r(0, 2)}), numbers({r(1, 0), r(1, 1), r(1, 2)}),
@@ -284,7 +284,7 @@ TEST(ActionWorld, RepresentationsCommuteWithConversion) {
   const TransformRecord record = record_of("C8", cv::Size(320, 320), 3);
   const Schema schema = schema_of(kAllTypes);
   const FrameMap map = frame_map_for(record, false, schema.calibration());
-  const Eigen::Matrix3d turn = rz(3 * kPi / 4);
+  const Eigen::Matrix3d turn = rz(3 * std::numbers::pi / 4);
   std::mt19937 rng(5);
   for (int trial = 0; trial < 30; ++trial) {
     const Json a = random_action(rng, true);
@@ -333,8 +333,9 @@ TEST(ActionWorld, RepresentationsCommuteWithConversion) {
     EXPECT_LT((dw_got - turn * dw).norm(), 1e-12);
     // Tool-frame deltas are invariant; yaw adds the turn.
     EXPECT_EQ(got["tool"], a["tool"]);
-    EXPECT_NEAR(std::remainder(number(got["yaw"]) - number(a["yaw"]) - 3 * kPi / 4, 2 * kPi), 0,
-                1e-12);
+    EXPECT_NEAR(std::remainder(number(got["yaw"]) - number(a["yaw"]) - 3 * std::numbers::pi / 4,
+                               2 * std::numbers::pi),
+                0, 1e-12);
   }
 }
 
@@ -360,7 +361,7 @@ TEST(ActionWorld, MappingTwiceIsMappingByTheProduct) {
       expect_close(twice[key], once[key], 1e-9, key);
     }
     for (const char* key : {"yaw", "yawd"}) {
-      const double turn = std::string(key) == "yaw" ? 2 * kPi : 360.0;
+      const double turn = std::string(key) == "yaw" ? 2 * std::numbers::pi : 360.0;
       EXPECT_NEAR(std::remainder(number(twice[key]) - number(once[key]), turn), 0, 1e-9);
     }
     const EulerAxes xyz = EulerAxes::parse("xyz", "w");

@@ -164,11 +164,11 @@ TEST(CheckCanonAudit, EveryRecordsMarginIsKeptAndTheTiesListed) {
   CanonAudit audit;
   audit.options = options_for("C4", CanvasPolicy::square);
   audit.images = {r, f};
-  const nlohmann::json json = to_json(audit);
-  EXPECT_EQ(json["ambiguous_images"], nlohmann::json::array({"flat.png"}));
-  EXPECT_EQ(json["margins"]["count"], 14);
-  EXPECT_EQ(json["margins"]["histogram"][0]["count"], 5);  // flat.png's five zero margins
-  EXPECT_EQ(json["margins"]["quantiles"]["p0"], 0.0);
+  const nlohmann::json report = to_json(audit);
+  EXPECT_EQ(report["ambiguous_images"], nlohmann::json::array({"flat.png"}));
+  EXPECT_EQ(report["margins"]["count"], 14);
+  EXPECT_EQ(report["margins"]["histogram"][0]["count"], 5);  // flat.png's five zero margins
+  EXPECT_EQ(report["margins"]["quantiles"]["p0"], 0.0);
   std::ostringstream text;
   print_report(audit, text);
   EXPECT_NE(text.str().find("ambiguous: flat.png: margin 0, elements 0 1 2 3 tied"),

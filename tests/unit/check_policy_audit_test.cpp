@@ -59,7 +59,7 @@ Json left_or_right(const cv::Mat& image) {
   return {{"gripper", x < (image.cols - 1) / 2.0 ? "left" : "right"}};
 }
 
-action::Schema schema() {
+action::Schema audit_schema() {
   return action::Schema::from_json(Json::parse(
       R"({"fields":[{"path":"/pick","type":"pixel_point"},{"path":"/angle","type":"planar_angle"},
                     {"path":"/gripper","type":"invariant"}]})"));
@@ -109,7 +109,7 @@ TEST(CheckPolicyAudit, AnEquivariantPolicyPassesRawAndWrapped) {
 }
 
 TEST(CheckPolicyAudit, AConstantPolicyFailsRawAndPassesWrapped) {
-  const auto raw = audit("C4", true, schema(), fixed);
+  const auto raw = audit("C4", true, audit_schema(), fixed);
   EXPECT_GT(raw.violations(), 0);
   // Element 0 of a non-square image is the image on its square canvas: the constant point
   // is then 2 px off too, so every element fails for /pick.
@@ -121,11 +121,11 @@ TEST(CheckPolicyAudit, AConstantPolicyFailsRawAndPassesWrapped) {
   EXPECT_EQ(field(raw, "/angle").worst()->element, 2);
   EXPECT_EQ(field(raw, "/angle").worst_detail()["found"]["angle"], 0.3);
 
-  const auto wrapped = audit("C4", false, schema(), fixed);
+  const auto wrapped = audit("C4", false, audit_schema(), fixed);
   EXPECT_EQ(wrapped.violations(), 0);
   for (const auto& f : wrapped.fields)
     EXPECT_LT(f.max(), 1e-9) << f.path();
-  const auto dihedral = audit("D4", false, schema(), fixed);
+  const auto dihedral = audit("D4", false, audit_schema(), fixed);
   EXPECT_EQ(dihedral.violations(), 0);
 }
 
@@ -191,7 +191,7 @@ TEST(CheckPolicyAudit, AFailingPolicyNamesTheImageAndTheElement) {
 }
 
 TEST(CheckPolicyAudit, ReportsSayPassOrFail) {
-  const auto failing = audit("C4", true, schema(), fixed);
+  const auto failing = audit("C4", true, audit_schema(), fixed);
   std::ostringstream text;
   print_report(failing, text);
   EXPECT_NE(text.str().find("verdict: FAIL"), std::string::npos) << text.str();
@@ -204,7 +204,7 @@ TEST(CheckPolicyAudit, ReportsSayPassOrFail) {
   EXPECT_EQ(json["fields"][1]["path"], "/angle");
   EXPECT_EQ(json["fields"][1]["worst"]["found"], 0.3);
 
-  const auto passing = audit("C4", false, schema(), fixed);
+  const auto passing = audit("C4", false, audit_schema(), fixed);
   std::ostringstream ok;
   print_report(passing, ok);
   EXPECT_NE(ok.str().find("verdict: pass"), std::string::npos) << ok.str();

@@ -15,7 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-cv::Mat image() {
+cv::Mat policy_image() {
   cv::Mat m(5, 7, CV_8UC3);
   cv::RNG rng(3);
   rng.fill(m, cv::RNG::UNIFORM, 0, 256);
@@ -32,7 +32,7 @@ PolicyCommand command(std::vector<std::string> argv) {
   return c;
 }
 
-std::string temp_path(const std::string& name) {
+std::string policy_temp_path(const std::string& name) {
   return (fs::temp_directory_path() / ("eq-check-test-" + std::to_string(::getpid()) + name))
       .string();
 }
@@ -48,22 +48,22 @@ std::string error_of(F&& f) {
   return "";
 }
 
-bool has(const std::string& text, const std::string& part) {
+bool policy_has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
 TEST(CheckPolicy, GivesTheImageOnStdinAndReadsOneJsonAction) {
-  const std::string copy = temp_path("stdin.png");
+  const std::string copy = policy_temp_path("stdin.png");
   CommandPolicy policy(command({"sh", "-c", "cat > \"$0\"; echo ' {\"pick\": [1, 2]} '", copy}));
-  const auto action = policy.act(image(), "'x.png' as given");
+  const auto action = policy.act(policy_image(), "'x.png' as given");
   EXPECT_EQ(action.dump(), R"({"pick":[1,2]})");
-  EXPECT_TRUE(same(io::read_image_file(copy).image, image()));
+  EXPECT_TRUE(same(io::read_image_file(copy).image, policy_image()));
   EXPECT_EQ(policy.runs(), 1);
   fs::remove(copy);
 }
 
 TEST(CheckPolicy, ThePlaceholderArgumentIsAFileAndStdinIsEmpty) {
-  const std::string copy = temp_path("file.pnm");
+  const std::string copy = policy_temp_path("file.pnm");
   std::string folder;
   {
     PolicyCommand c = command({"sh", "-c",
@@ -72,11 +72,11 @@ TEST(CheckPolicy, ThePlaceholderArgumentIsAFileAndStdinIsEmpty) {
                                copy, "{}"});
     c.format = io::Format::pnm;
     CommandPolicy policy(c);
-    const auto action = policy.act(image(), "'x.png' as given");
+    const auto action = policy.act(policy_image(), "'x.png' as given");
     const std::string path = action["path"].get<std::string>();
     EXPECT_EQ(fs::path(path).filename(), "image.pnm");
     EXPECT_EQ(action["stdin"], 0);
-    EXPECT_TRUE(same(io::read_image_file(copy).image, image()));
+    EXPECT_TRUE(same(io::read_image_file(copy).image, policy_image()));
     folder = fs::path(path).parent_path().string();
     EXPECT_TRUE(fs::exists(folder));
   }
@@ -92,7 +92,7 @@ TEST(CheckPolicy, SendsTheChosenFormat) {
         command({"sh", "-c", "printf '\"%s\"' \"$(head -c 2 | od -An -tx1 | tr -d ' \\n')\""});
     c.format = format;
     CommandPolicy policy(c);
-    EXPECT_EQ(policy.act(image(), "x"), magic);
+    EXPECT_EQ(policy.act(policy_image(), "x"), magic);
   }
 }
 
@@ -100,13 +100,13 @@ TEST(CheckPolicy, PassesTheInstructionInTheEnvironment) {
   ::setenv("EQ_INSTRUCTION", "stale", 1);
   PolicyCommand c = command({"sh", "-c", "printf '\"%s\"' \"${EQ_INSTRUCTION-unset}\""});
   CommandPolicy without(c);
-  EXPECT_EQ(without.act(image(), "x"), "unset");
+  EXPECT_EQ(without.act(policy_image(), "x"), "unset");
   c.instruction = "put the \"red\" block left";
   // The policy sees the text exactly, byte for byte.
   PolicyCommand echo = command({"sh", "-c", "printf '%s' \"$EQ_INSTRUCTION\" | wc -c"});
   echo.instruction = c.instruction;
   CommandPolicy counting(echo);
-  EXPECT_EQ(counting.act(image(), "x"), c.instruction->size());
+  EXPECT_EQ(counting.act(policy_image(), "x"), c.instruction->size());
   ::unsetenv("EQ_INSTRUCTION");
 }
 
@@ -116,50 +116,51 @@ TEST(CheckPolicy, TroubleNamesTheCaseAndQuotesStderr) {
     PolicyCommand c = command(std::move(argv));
     c.timeout_seconds = timeout;
     CommandPolicy policy(c);
-    return error_of([&] { policy.act(image(), where); });
+    return error_of([&] { policy.act(policy_image(), where); });
   };
   const std::string exit = run({"sh", "-c", "cat >/dev/null; echo 'model not found' >&2; exit 3"});
-  EXPECT_TRUE(has(exit, "the policy 'sh' exited with status 3 on " + where)) << exit;
-  EXPECT_TRUE(has(exit, "its stderr says: model not found")) << exit;
+  EXPECT_TRUE(policy_has(exit, "the policy 'sh' exited with status 3 on " + where)) << exit;
+  EXPECT_TRUE(policy_has(exit, "its stderr says: model not found")) << exit;
 
   const std::string crash = run({"sh", "-c", "kill -SEGV $$"});
-  EXPECT_TRUE(has(crash, "killed by signal 11")) << crash;
-  EXPECT_TRUE(has(crash, where)) << crash;
+  EXPECT_TRUE(policy_has(crash, "killed by signal 11")) << crash;
+  EXPECT_TRUE(policy_has(crash, where)) << crash;
 
   const std::string slow = run({"sleep", "10"}, 0.2);
-  EXPECT_TRUE(has(slow, "the policy 'sleep' timed out after 0.2 s on " + where)) << slow;
+  EXPECT_TRUE(policy_has(slow, "the policy 'sleep' timed out after 0.2 s on " + where)) << slow;
 
   const std::string text = run({"sh", "-c", "echo 'pick: 3, 4'"});
-  EXPECT_TRUE(has(text, "printed \"pick: 3, 4\" on " + where + ", which is not one JSON document"))
+  EXPECT_TRUE(
+      policy_has(text, "printed \"pick: 3, 4\" on " + where + ", which is not one JSON document"))
       << text;
   const std::string two = run({"sh", "-c", "echo '{} {}'"});
-  EXPECT_TRUE(has(two, "not one JSON document")) << two;
+  EXPECT_TRUE(policy_has(two, "not one JSON document")) << two;
   const std::string nothing = run({"true"});
-  EXPECT_TRUE(has(nothing, "printed no action on " + where)) << nothing;
+  EXPECT_TRUE(policy_has(nothing, "printed no action on " + where)) << nothing;
   const std::string flood = run({"head", "-c", "2000000", "/dev/zero"});
-  EXPECT_TRUE(has(flood, "printed more than 1048576 bytes")) << flood;
+  EXPECT_TRUE(policy_has(flood, "printed more than 1048576 bytes")) << flood;
   const std::string missing = run({"/nonexistent/policy"});
-  EXPECT_TRUE(has(missing, "cannot run '/nonexistent/policy'")) << missing;
+  EXPECT_TRUE(policy_has(missing, "cannot run '/nonexistent/policy'")) << missing;
 }
 
 TEST(CheckPolicy, RemembersAnswersWithinAnOrbit) {
   CommandPolicy cached(command({"sh", "-c", "cat >/dev/null; echo $$"}));
-  const auto first = cached.act(image(), "x");
-  EXPECT_EQ(cached.act(image(), "y"), first);
+  const auto first = cached.act(policy_image(), "x");
+  EXPECT_EQ(cached.act(policy_image(), "y"), first);
   EXPECT_EQ(cached.runs(), 1);
   EXPECT_EQ(cached.cache_hits(), 1);
-  cv::Mat other = image();
+  cv::Mat other = policy_image();
   other.at<cv::Vec3b>(0, 0)[0] ^= 1;
   EXPECT_NE(cached.act(other, "z"), first);
   cached.forget();
-  EXPECT_NE(cached.act(image(), "x"), first);
+  EXPECT_NE(cached.act(policy_image(), "x"), first);
   EXPECT_EQ(cached.runs(), 3);
 
   PolicyCommand c = command({"sh", "-c", "cat >/dev/null; echo 1"});
   c.cache = false;
   CommandPolicy uncached(c);
-  uncached.act(image(), "x");
-  uncached.act(image(), "x");
+  uncached.act(policy_image(), "x");
+  uncached.act(policy_image(), "x");
   EXPECT_EQ(uncached.runs(), 2);
   EXPECT_EQ(uncached.cache_hits(), 0);
 }
@@ -182,7 +183,7 @@ TEST(CheckPolicy, AnImageTheFormatCannotHoldIsTrouble) {
   CommandPolicy policy(c);
   const cv::Mat rgba(3, 3, CV_8UC4, cv::Scalar::all(1));
   const std::string message = error_of([&] { policy.act(rgba, "'a.png' as given"); });
-  EXPECT_TRUE(has(message, "cannot give the policy 'a.png' as given as pnm")) << message;
+  EXPECT_TRUE(policy_has(message, "cannot give the policy 'a.png' as given as pnm")) << message;
 }
 
 }  // namespace

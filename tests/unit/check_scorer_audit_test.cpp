@@ -116,10 +116,10 @@ TEST(CheckScorerAudit, ActivationsTakenForScoresAreCaughtPerElement) {
   const ElementDeviation& worst = audit.elements[1];
   EXPECT_DOUBLE_EQ(std::abs(worst.found - worst.expected), worst.max_deviation);
   EXPECT_FALSE(worst.worst_image.empty());
-  const nlohmann::json json = to_json(audit);
-  EXPECT_EQ(json["check"], "scorer");
-  EXPECT_EQ(json["pass"], false);
-  EXPECT_EQ(json["elements"][1]["worst"]["jg"],
+  const nlohmann::json report = to_json(audit);
+  EXPECT_EQ(report["check"], "scorer");
+  EXPECT_EQ(report["pass"], false);
+  EXPECT_EQ(report["elements"][1]["worst"]["jg"],
             permuted_index(audit.options.spec.group, 1, worst.worst_index));
 }
 

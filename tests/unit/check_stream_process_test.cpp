@@ -27,11 +27,11 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-bool has(const std::string& text, const std::string& part) {
+bool stream_has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-std::string temp_path(const std::string& name) {
+std::string stream_temp_path(const std::string& name) {
   return (fs::temp_directory_path() / ("eq-stream-test-" + std::to_string(::getpid()) + "-" + name))
       .string();
 }
@@ -63,7 +63,7 @@ std::vector<std::string> echo_child(int at = 0, const std::string& script = "") 
 }
 
 TEST(CheckStreamProcess, AnswersEachInputWithOneLineAndStartsOnce) {
-  const std::string starts = temp_path("starts");
+  const std::string starts = stream_temp_path("starts");
   fs::remove(starts);
   StreamProcess child({"sh", "-c",
                        "echo $$ >>\"$0\"; while read -r x; do printf '{\"got\":\"%s\"}\\n' \"$x\"; "
@@ -90,16 +90,16 @@ TEST(CheckStreamProcess, SkipsBlankLinesAndTrimsTheAnswer) {
 }
 
 TEST(CheckStreamProcess, ATimeoutKillsTheWholeProcessGroup) {
-  const std::string grandchild = temp_path("grandchild");
+  const std::string grandchild = stream_temp_path("grandchild");
   StreamProcess child(echo_child(2, "sleep 30 & echo $! >\"" + grandchild + "\"; wait"), quick(1.5),
                       "the child 'sh'");
   EXPECT_EQ(child.exchange("1\n", "input 1"), "{\"got\":\"1\"}");
   const auto start = Clock::now();
   const std::string message = test::error_of([&] { child.exchange("2\n", "input 2"); });
   EXPECT_LT(Clock::now() - start, std::chrono::seconds(5));
-  EXPECT_TRUE(has(message,
-                  "the child 'sh' timed out after 1.5 s on input 2; its process group "
-                  "was killed"))
+  EXPECT_TRUE(stream_has(message,
+                         "the child 'sh' timed out after 1.5 s on input 2; its process group "
+                         "was killed"))
       << message;
   const pid_t pid = std::stoi(read_file(grandchild));
   // Killed: gone, or a zombie that nobody reaps in this container. SIGKILL is delivered
@@ -118,8 +118,8 @@ TEST(CheckStreamProcess, ATimeoutKillsTheWholeProcessGroup) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   EXPECT_TRUE(state.empty() || state == "Z") << "the grandchild " << pid << " is " << state;
-  EXPECT_TRUE(
-      has(test::error_of([&] { child.exchange("3\n", "input 3"); }), "stopped after an error"));
+  EXPECT_TRUE(stream_has(test::error_of([&] { child.exchange("3\n", "input 3"); }),
+                         "stopped after an error"));
   fs::remove(grandchild);
 }
 
@@ -129,8 +129,8 @@ TEST(CheckStreamProcess, ACrashMidStreamNamesTheInputAndQuotesStderr) {
   child.exchange("1\n", "input 1");
   child.exchange("2\n", "input 2");
   const std::string message = test::error_of([&] { child.exchange("3\n", "input 3"); });
-  EXPECT_TRUE(has(message, "the child 'sh' was killed by signal 11 (") &&
-              has(message, ") on input 3 before it answered; its stderr says: it hurts"))
+  EXPECT_TRUE(stream_has(message, "the child 'sh' was killed by signal 11 (") &&
+              stream_has(message, ") on input 3 before it answered; its stderr says: it hurts"))
       << message;
 }
 
@@ -147,8 +147,8 @@ TEST(CheckStreamProcess, AMissingLineIsATimeoutOfThatInput) {
       {"sh", "-c", "n=0; while read -r x; do n=$((n+1)); [ $n -eq 2 ] || echo ok; done"},
       quick(1.5), "the child");
   child.exchange("1\n", "input 1");
-  EXPECT_TRUE(has(test::error_of([&] { child.exchange("2\n", "input 2"); }),
-                  "the child timed out after 1.5 s on input 2"));
+  EXPECT_TRUE(stream_has(test::error_of([&] { child.exchange("2\n", "input 2"); }),
+                         "the child timed out after 1.5 s on input 2"));
 }
 
 TEST(CheckStreamProcess, TwoLinesAtOnceAreTrouble) {
@@ -219,9 +219,9 @@ TEST(CheckStreamProcess, AChildThatStopsReadingIsTrouble) {
   StreamProcess child({"sh", "-c", "exec 0<&-; sleep 0.2"}, quick(), "the child");
   const std::string big(4u << 20, 'x');
   const std::string message = test::error_of([&] { child.exchange(big, "input 1"); });
-  EXPECT_TRUE(has(message,
-                  "the child exited with status 0 on input 1 before it answered (it "
-                  "stopped reading its standard input after "))
+  EXPECT_TRUE(stream_has(message,
+                         "the child exited with status 0 on input 1 before it answered (it "
+                         "stopped reading its standard input after "))
       << message;
 }
 
@@ -230,8 +230,9 @@ TEST(CheckStreamProcess, AnOverlongLineKillsTheChild) {
   options.max_line = 100;
   StreamProcess child({"sh", "-c", "read -r x; while :; do printf 'xxxxxxxxxx'; done"}, options,
                       "the child");
-  EXPECT_TRUE(has(test::error_of([&] { child.exchange("1\n", "input 1"); }),
-                  "the child printed more than 100 bytes on standard output without a newline"));
+  EXPECT_TRUE(
+      stream_has(test::error_of([&] { child.exchange("1\n", "input 1"); }),
+                 "the child printed more than 100 bytes on standard output without a newline"));
 }
 
 TEST(CheckStreamProcess, AFloodOnStderrNeitherBlocksNorReachesTheMessageBeyondItsStart) {
@@ -242,18 +243,19 @@ TEST(CheckStreamProcess, AFloodOnStderrNeitherBlocksNorReachesTheMessageBeyondIt
   for (int i = 1; i <= 4; ++i)
     EXPECT_EQ(child.exchange("x\n", "input " + std::to_string(i)), "ok");
   EXPECT_EQ(child.first_error_line(), "first words");
-  EXPECT_TRUE(has(test::error_of([&] { child.finish(); }), "; its stderr says: first words"));
+  EXPECT_TRUE(
+      stream_has(test::error_of([&] { child.finish(); }), "; its stderr says: first words"));
 }
 
 TEST(CheckStreamProcess, ACommandThatCannotRunIsAnError) {
   EXPECT_TRUE(
-      has(test::error_of([] { StreamProcess child({"/nonexistent/policy"}, quick(), "p"); }),
-          "cannot run '/nonexistent/policy': No such file or directory"));
+      stream_has(test::error_of([] { StreamProcess child({"/nonexistent/policy"}, quick(), "p"); }),
+                 "cannot run '/nonexistent/policy': No such file or directory"));
 }
 
 // ---- StreamPolicy ------------------------------------------------------------------------------
 
-cv::Mat image(int seed, int channels = 3) {
+cv::Mat stream_image(int seed, int channels = 3) {
   cv::Mat m(6 + seed, 9, CV_8UC(channels));
   cv::RNG rng(static_cast<std::uint64_t>(seed));
   rng.fill(m, cv::RNG::UNIFORM, 0, 256);
@@ -281,7 +283,7 @@ bool have_numpy() {
 TEST(CheckStreamPolicy, GivesEveryImageAsAFrameOfOneLongLivedProcess) {
   if (!have_numpy())
     GTEST_SKIP() << "python3-numpy is not installed";
-  const std::string starts = temp_path("policy-starts");
+  const std::string starts = stream_temp_path("policy-starts");
   for (io::Format format : {io::Format::png, io::Format::pnm, io::Format::pam}) {
     fs::remove(starts);
     PolicyCommand command;
@@ -291,7 +293,7 @@ TEST(CheckStreamPolicy, GivesEveryImageAsAFrameOfOneLongLivedProcess) {
     StreamPolicy policy(command);
     EXPECT_EQ(policy.starts(), 0);
     for (int seed = 1; seed <= 4; ++seed) {
-      const cv::Mat m = image(seed);
+      const cv::Mat m = stream_image(seed);
       const auto action = policy.act(m, "'x.png' turned by element " + std::to_string(seed));
       EXPECT_EQ(action["shape"], nlohmann::json({m.rows, m.cols, 3}));
       EXPECT_EQ(action["sum"].get<double>(), cv::sum(m)[0] + cv::sum(m)[1] + cv::sum(m)[2]);
@@ -308,17 +310,17 @@ TEST(CheckStreamPolicy, GivesEveryImageAsAFrameOfOneLongLivedProcess) {
 TEST(CheckStreamPolicy, TheCacheStaysAndNoCacheSendsEveryImage) {
   if (!have_numpy())
     GTEST_SKIP() << "python3-numpy is not installed";
-  const std::string starts = temp_path("cache-starts");
+  const std::string starts = stream_temp_path("cache-starts");
   for (bool cache : {true, false}) {
     PolicyCommand command;
     command.argv = describing_policy(starts);
     command.cache = cache;
     StreamPolicy policy(command);
-    const auto first = policy.act(image(2), "a");
-    EXPECT_EQ(policy.act(image(2), "b"), first);
-    policy.act(image(3), "c");
+    const auto first = policy.act(stream_image(2), "a");
+    EXPECT_EQ(policy.act(stream_image(2), "b"), first);
+    policy.act(stream_image(3), "c");
     policy.forget();
-    policy.act(image(2), "d");
+    policy.act(stream_image(2), "d");
     policy.finish();
     EXPECT_EQ(policy.runs(), cache ? 3 : 4);
     EXPECT_EQ(policy.cache_hits(), cache ? 1 : 0);
@@ -343,9 +345,9 @@ TEST(CheckStreamPolicy, ALineThatIsNotJsonNamesTheFrame) {
       "    n += 1\n"
       "    print('{\"a\":1} {\"b\":2}' if n == 2 else '{}', flush=True)\n"};
   StreamPolicy policy(command);
-  EXPECT_EQ(policy.act(image(0), "'a.png' as given").dump(), "{}");
+  EXPECT_EQ(policy.act(stream_image(0), "'a.png' as given").dump(), "{}");
   EXPECT_EQ(
-      test::error_of([&] { policy.act(image(1), "'a.png' turned by element 1"); }),
+      test::error_of([&] { policy.act(stream_image(1), "'a.png' turned by element 1"); }),
       "the policy '/usr/bin/python3' printed \"{\"a\":1} {\"b\":2}\" on frame 2 ('a.png' turned by "
       "element 1), which is not one JSON document (nothing on stderr)");
 }
@@ -353,8 +355,8 @@ TEST(CheckStreamPolicy, ALineThatIsNotJsonNamesTheFrame) {
 TEST(CheckStreamPolicy, RefusesTheFileArgument) {
   PolicyCommand command;
   command.argv = {"policy", "{}"};
-  EXPECT_TRUE(has(test::error_of([&] { StreamPolicy policy(command); }),
-                  "--stream gives the policy its frames on standard input"));
+  EXPECT_TRUE(stream_has(test::error_of([&] { StreamPolicy policy(command); }),
+                         "--stream gives the policy its frames on standard input"));
 }
 
 TEST(CheckStreamPolicy, ACrashNamesTheFrameAndTheCase) {
@@ -364,11 +366,12 @@ TEST(CheckStreamPolicy, ACrashNamesTheFrameAndTheCase) {
   command.argv = {"/usr/bin/python3", test::source_dir() + "/examples/closedloop/policy.py",
                   "--null", "--crash-at", "3:7"};
   StreamPolicy policy(command);
-  policy.act(image(1), "one");
-  policy.act(image(2), "two");
-  EXPECT_EQ(test::error_of([&] { policy.act(image(3), "'s.png' turned by element 2 (180 deg)"); }),
-            "the policy '/usr/bin/python3' exited with status 7 on frame 3 ('s.png' turned by "
-            "element 2 (180 deg)) before it answered (nothing on stderr)");
+  policy.act(stream_image(1), "one");
+  policy.act(stream_image(2), "two");
+  EXPECT_EQ(
+      test::error_of([&] { policy.act(stream_image(3), "'s.png' turned by element 2 (180 deg)"); }),
+      "the policy '/usr/bin/python3' exited with status 7 on frame 3 ('s.png' turned by "
+      "element 2 (180 deg)) before it answered (nothing on stderr)");
 }
 
 // ---- CommandScorer --stream
@@ -377,7 +380,7 @@ TEST(CheckStreamPolicy, ACrashNamesTheFrameAndTheCase) {
 TEST(CheckStreamScorer, OneLinePerOrbitFromOneProcess) {
   if (!have_numpy())
     GTEST_SKIP() << "python3-numpy is not installed";
-  const std::string starts = temp_path("scorer-starts");
+  const std::string starts = stream_temp_path("scorer-starts");
   fs::remove(starts);
   const std::string loop = test::source_dir() + "/examples/closedloop";
   // Reads the orbit's 4 frames, answers the sum of each (the first orbit as {"scores": ...}).
@@ -402,7 +405,7 @@ TEST(CheckStreamScorer, OneLinePerOrbitFromOneProcess) {
   CommandScorer scorer(command);
   const OrbitSpec spec = test::make_spec("C4");
   for (int seed = 1; seed <= 3; ++seed) {
-    const Orbit orbit(image(seed, 1), spec);
+    const Orbit orbit(stream_image(seed, 1), spec);
     const std::vector<double> scores = scorer.score(orbit);
     ASSERT_EQ(scores.size(), 4u);
     for (int i = 0; i < 4; ++i)
@@ -418,9 +421,9 @@ TEST(CheckStreamScorer, OneLinePerOrbitFromOneProcess) {
 TEST(CheckStreamScorer, TroubleNamesTheOrbitAndItsFrames) {
   ScorerCommand command{{"sh", "-c", "sleep 30"}, 0.3, false, io::Format::png, true};
   CommandScorer scorer(command);
-  const Orbit orbit(image(1), test::make_spec("C4"));
-  EXPECT_TRUE(has(test::error_of([&] { scorer.score(orbit); }),
-                  "the scorer 'sh' timed out after 0.3 s on orbit 1 (frames 1 to 4)"));
+  const Orbit orbit(stream_image(1), test::make_spec("C4"));
+  EXPECT_TRUE(stream_has(test::error_of([&] { scorer.score(orbit); }),
+                         "the scorer 'sh' timed out after 0.3 s on orbit 1 (frames 1 to 4)"));
 }
 
 }  // namespace

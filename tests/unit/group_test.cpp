@@ -16,8 +16,6 @@
 namespace eq {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 std::vector<Group> small_groups() {
   std::vector<Group> groups;
   for (int n = 1; n <= 12; ++n) {
@@ -44,7 +42,7 @@ Eigen::Matrix2d oracle_linear(bool dihedral, int n, int index) {
     c = cos_table[e.quarter_turns];
     s = sin_table[e.quarter_turns];
   } else {
-    const double t = 2.0 * kPi * e.rotation / n;
+    const double t = 2.0 * std::numbers::pi * e.rotation / n;
     c = std::cos(t);
     s = std::sin(t);
   }
@@ -156,9 +154,9 @@ TEST(Group, LinearMatchesTheConventionsFormula) {
       } else {
         EXPECT_THROW(g.quarter_turns(i), Error);
       }
-      EXPECT_NEAR(g.angle(i), 2.0 * kPi * o.rotation / g.rotations(), 1e-15);
+      EXPECT_NEAR(g.angle(i), 2.0 * std::numbers::pi * o.rotation / g.rotations(), 1e-15);
       EXPECT_GE(g.angle(i), 0.0);
-      EXPECT_LT(g.angle(i), 2.0 * kPi);
+      EXPECT_LT(g.angle(i), 2.0 * std::numbers::pi);
     }
   }
 }
@@ -191,7 +189,7 @@ TEST(Group, AngleSenseIsCounterClockwiseAsDisplayed) {
   EXPECT_EQ(c4.linear(1) * left, down);
   EXPECT_EQ(c4.linear(2) * right, left);
   EXPECT_EQ(c4.linear(3) * right, down);
-  EXPECT_DOUBLE_EQ(c4.angle(1), kPi / 2);
+  EXPECT_DOUBLE_EQ(c4.angle(1), std::numbers::pi / 2);
   // C8's r^1: 45 degrees CCW as displayed sends right to up-right.
   const Eigen::Vector2d turned = Group::parse("C8").linear(1) * right;
   EXPECT_NEAR(turned.x(), std::sqrt(0.5), 1e-15);

@@ -16,7 +16,7 @@ namespace {
 using eq::test::error_of;
 using eq::test::same_bytes;
 
-#define REQUIRE_PLUGIN()                                                                      \
+#define REQUIRE_IMGPROC_PLUGIN()                                                              \
   do {                                                                                        \
     if (!imgproc_plugin().loaded()) {                                                         \
       GTEST_SKIP() << imgproc_plugin().problem << " (build the eq_imgproc target: make all)"; \
@@ -36,7 +36,7 @@ std::vector<cv::Mat> inputs() {
 }
 
 TEST(Imgproc, WarpAffineIsOpenCVsWarpAffine) {
-  REQUIRE_PLUGIN();
+  REQUIRE_IMGPROC_PLUGIN();
   const double a = 0.7;
   for (const cv::Mat& image : inputs()) {
     const cv::Matx23d map(std::cos(a), std::sin(a), 1.25, -std::sin(a), std::cos(a), 2.5);
@@ -52,7 +52,7 @@ TEST(Imgproc, WarpAffineIsOpenCVsWarpAffine) {
 }
 
 TEST(Imgproc, ResizeAndCvtColorAreOpenCVs) {
-  REQUIRE_PLUGIN();
+  REQUIRE_IMGPROC_PLUGIN();
   for (const cv::Mat& image : inputs()) {
     for (const int interpolation : {cv::INTER_AREA, cv::INTER_LINEAR, cv::INTER_NEAREST}) {
       cv::Mat want;
@@ -72,7 +72,7 @@ TEST(Imgproc, ResizeAndCvtColorAreOpenCVs) {
 }
 
 TEST(Imgproc, OpenCVsFailuresBecomeErrors) {
-  REQUIRE_PLUGIN();
+  REQUIRE_IMGPROC_PLUGIN();
   const cv::Mat grey(4, 4, CV_8UC1, cv::Scalar(3));
   cv::Mat out;
   const std::string message = error_of([&] { cvt_color(grey, out, cv::COLOR_RGB2GRAY); });

@@ -12,7 +12,7 @@
 namespace eq::io {
 namespace {
 
-std::string message_of(const std::function<void()>& f) {
+std::string frame_message_of(const std::function<void()>& f) {
   try {
     f();
   } catch (const Error& e) {
@@ -28,7 +28,7 @@ TEST(IoFrame, ParsesFormatNames) {
   EXPECT_EQ(parse_format("jpg"), Format::jpeg);
   EXPECT_THROW(parse_format("tiff"), UsageError);
   EXPECT_THROW(parse_format("PNG"), UsageError);
-  const std::string message = message_of([] { parse_format("pgn"); });
+  const std::string message = frame_message_of([] { parse_format("pgn"); });
   EXPECT_NE(message.find("'pgn'"), std::string::npos) << message;
   EXPECT_NE(message.find("did you mean 'png'"), std::string::npos) << message;
 }
@@ -106,10 +106,11 @@ TEST(IoFrame, EncodeRefusesImpossibleCombinationsNamingTheAlternatives) {
   };
   for (const auto& c : cases) {
     const cv::Mat image(3, 4, c.type, cv::Scalar::all(0));
-    const std::string message = message_of([&] { encode(image, {c.format}); });
+    const std::string message = frame_message_of([&] { encode(image, {c.format}); });
     EXPECT_EQ(message.rfind(c.expected, 0), 0u) << message;
   }
-  EXPECT_EQ(message_of([] { encode(cv::Mat(), {Format::png}); }), "cannot write an empty image");
+  EXPECT_EQ(frame_message_of([] { encode(cv::Mat(), {Format::png}); }),
+            "cannot write an empty image");
 }
 
 TEST(IoFrame, SniffsMagicBytes) {

@@ -32,18 +32,18 @@ using iotest::max_difference;
 
 constexpr double kIdctTolerance = 1;
 
-ByteSpan span_of(const std::string& bytes) {
+ByteSpan jpeg_span(const std::string& bytes) {
   return {reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size()};
 }
 
-cv::Mat decode(const std::string& bytes, const Limits& limits = {}) {
+cv::Mat decode_jpeg_bytes(const std::string& bytes, const Limits& limits = {}) {
   cv::Mat image;
-  decode_jpeg(span_of(bytes), image, limits, "'test.jpg'");
+  decode_jpeg(jpeg_span(bytes), image, limits, "'test.jpg'");
   return image;
 }
 
-std::string message_of(const std::string& bytes, const Limits& limits = {}) {
-  return test::error_of([&] { decode(bytes, limits); });
+std::string jpeg_message_of(const std::string& bytes, const Limits& limits = {}) {
+  return test::error_of([&] { decode_jpeg_bytes(bytes, limits); });
 }
 
 using iotest::imdecode;
@@ -101,7 +101,7 @@ TEST(IoJpeg, SamplePhotosMatchImreadWithinTheIdct) {
     const std::string path = test::skimage_data_dir() + "/" + name;
     const cv::Mat expected = bgr_to_rgb(cv::imread(path, cv::IMREAD_UNCHANGED));
     ASSERT_FALSE(expected.empty()) << path;
-    const cv::Mat ours = decode(iotest::read_file(path));
+    const cv::Mat ours = decode_jpeg_bytes(iotest::read_file(path));
     EXPECT_EQ(ours.type(), CV_8UC3) << name;
     EXPECT_LE(max_difference(ours, expected), kIdctTolerance) << name;
   }
@@ -114,7 +114,7 @@ TEST(IoJpeg, RoundTripsGrayAndRgb) {
       const cv::Mat image = smooth_image(size.height, size.width, channels);
       std::string bytes;
       encode_jpeg(image, 95, bytes);
-      const cv::Mat ours = decode(bytes);
+      const cv::Mat ours = decode_jpeg_bytes(bytes);
       SCOPED_TRACE(std::to_string(size.width) + "x" + std::to_string(size.height) + "x" +
                    std::to_string(channels));
       ASSERT_EQ(ours.type(), image.type());
@@ -133,14 +133,14 @@ TEST(IoJpeg, QualityChangesTheSize) {
   encode_jpeg(image, 95, high);
   encode_jpeg(image, 30, low);
   EXPECT_LT(low.size(), high.size());
-  EXPECT_GT(psnr(decode(high), image), psnr(decode(low), image));
+  EXPECT_GT(psnr(decode_jpeg_bytes(high), image), psnr(decode_jpeg_bytes(low), image));
 }
 
 TEST(IoJpeg, ChannelOrderIsRgb) {
   cv::Mat red(16, 16, CV_8UC3, cv::Scalar(250, 10, 10));  // R, G, B in file order
   std::string bytes;
   encode_jpeg(red, 95, bytes);
-  const cv::Vec3b pixel = decode(bytes).at<cv::Vec3b>(8, 8);
+  const cv::Vec3b pixel = decode_jpeg_bytes(bytes).at<cv::Vec3b>(8, 8);
   EXPECT_GT(pixel[0], 200);
   EXPECT_LT(pixel[2], 60);
   // imgcodecs reads the same file as BGR: red is its last channel.
@@ -152,7 +152,7 @@ TEST(IoJpeg, CmykBecomesRgbAsImgcodecsDoesIt) {
   cv::Mat smooth;
   cv::GaussianBlur(cmyk, smooth, cv::Size(9, 9), 3);
   const std::string bytes = cmyk_jpeg(smooth);
-  const cv::Mat ours = decode(bytes);
+  const cv::Mat ours = decode_jpeg_bytes(bytes);
   ASSERT_EQ(ours.type(), CV_8UC3);
   EXPECT_LE(max_difference(ours, bgr_to_rgb(imdecode(bytes))), kIdctTolerance);
 }
@@ -162,13 +162,13 @@ TEST(IoJpeg, TruncatedDataIsAnError) {
   encode_jpeg(smooth_image(64, 64, 3), 90, bytes);
   for (std::size_t length :
        {std::size_t(0), std::size_t(2), std::size_t(100), bytes.size() / 2, bytes.size() - 2}) {
-    EXPECT_THROW(decode(bytes.substr(0, length)), Error) << length;
+    EXPECT_THROW(decode_jpeg_bytes(bytes.substr(0, length)), Error) << length;
   }
-  EXPECT_EQ(message_of(bytes.substr(0, bytes.size() / 2)),
+  EXPECT_EQ(jpeg_message_of(bytes.substr(0, bytes.size() / 2)),
             "'test.jpg' is truncated: the JPEG data ends before the image does");
   if (test::have_skimage()) {
     const std::string path = test::skimage_data_dir() + "/truncated.jpg";
-    EXPECT_NE(message_of(iotest::read_file(path)).find("is truncated"), std::string::npos);
+    EXPECT_NE(jpeg_message_of(iotest::read_file(path)).find("is truncated"), std::string::npos);
   }
 }
 
@@ -179,17 +179,18 @@ TEST(IoJpeg, GarbageIsAnErrorNotACrash) {
     std::string bad = bytes;
     bad[i] = static_cast<char>(bad[i] ^ 0xff);
     try {
-      decode(bad);  // a flipped byte in the entropy-coded data may well decode
+      decode_jpeg_bytes(bad);  // a flipped byte in the entropy-coded data may well decode
     } catch (const Error&) {
     }
   }
-  EXPECT_EQ(message_of("\xff\xd8\xff\xe0 not really").rfind("'test.jpg' is", 0), 0u);
+  EXPECT_EQ(jpeg_message_of("\xff\xd8\xff\xe0 not really").rfind("'test.jpg' is", 0), 0u);
 }
 
 TEST(IoJpeg, TwoJpegsInARowAreAnError) {
   std::string bytes;
   encode_jpeg(smooth_image(8, 8, 1), 90, bytes);
-  EXPECT_NE(message_of(bytes + bytes).find("holds more than one JPEG image"), std::string::npos);
+  EXPECT_NE(jpeg_message_of(bytes + bytes).find("holds more than one JPEG image"),
+            std::string::npos);
 }
 
 TEST(IoJpeg, HugeHeadersAreRefusedBeforeAllocating) {
@@ -202,7 +203,7 @@ TEST(IoJpeg, HugeHeadersAreRefusedBeforeAllocating) {
   bytes[sof + 6] = static_cast<char>(0x60);  // 60000
   bytes[sof + 7] = static_cast<char>(0xea);
   bytes[sof + 8] = static_cast<char>(0x60);
-  EXPECT_EQ(message_of(bytes),
+  EXPECT_EQ(jpeg_message_of(bytes),
             "'test.jpg' announces 60000x60000 pixels (3600000000), more than the limit of "
             "268435456 pixels");
 }

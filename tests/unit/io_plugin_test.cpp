@@ -24,12 +24,12 @@ using eq::test::error_of;
 using iotest::bgr_to_rgb;
 using iotest::max_difference;
 
-ByteSpan span_of(const std::string& bytes) {
+ByteSpan plugin_span(const std::string& bytes) {
   return {reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size()};
 }
 
-std::string imencode(const char* extension, const cv::Mat& bgr,
-                     const std::vector<int>& params = {}) {
+std::string plugin_imencode(const char* extension, const cv::Mat& bgr,
+                            const std::vector<int>& params = {}) {
   std::vector<unsigned char> bytes;
   if (!cv::imencode(extension, bgr, bytes, params)) {
     return "";
@@ -37,7 +37,7 @@ std::string imencode(const char* extension, const cv::Mat& bgr,
   return {bytes.begin(), bytes.end()};
 }
 
-#define REQUIRE_PLUGIN()                                                                          \
+#define REQUIRE_CODEC_PLUGIN()                                                                    \
   do {                                                                                            \
     if (!imgcodecs_plugin().loaded()) {                                                           \
       GTEST_SKIP() << imgcodecs_plugin().problem << " (build the eq_imgcodecs target: make all)"; \
@@ -65,13 +65,13 @@ TEST(IoPlugin, SearchPathStartsWithTheEnvironmentThenTheProgramsFolder) {
 TEST(IoPlugin, WithoutThePluginOtherFormatsAreAClearError) {
   const ImgcodecsPlugin none = load_imgcodecs_plugin({"/nonexistent/a", "/nonexistent/b"});
   EXPECT_FALSE(none.loaded());
-  const std::string tiff = imencode(".tif", iotest::random_image(4, 4, CV_8UC3));
+  const std::string tiff = plugin_imencode(".tif", iotest::random_image(4, 4, CV_8UC3));
   ASSERT_FALSE(tiff.empty());
   cv::Mat image;
-  EXPECT_EQ(error_of([&] { decode_other(span_of(tiff), image, {}, "'x.tif'", none); }),
+  EXPECT_EQ(error_of([&] { decode_other(plugin_span(tiff), image, {}, "'x.tif'", none); }),
             "cannot decode 'x.tif': not PNG, JPEG or netpbm, and the imgcodecs plug-in "
             "eq_imgcodecs.so was not found (searched: /nonexistent/a, /nonexistent/b)");
-  EXPECT_EQ(error_of([&] { decode_other(span_of("<html>"), image, {}, "'x'", none); }),
+  EXPECT_EQ(error_of([&] { decode_other(plugin_span("<html>"), image, {}, "'x'", none); }),
             "cannot decode 'x': not PNG, JPEG or netpbm (it starts with bytes 3c 68 74 6d), and "
             "the imgcodecs plug-in eq_imgcodecs.so was not found (searched: /nonexistent/a, "
             "/nonexistent/b)");
@@ -90,7 +90,7 @@ TEST(IoPlugin, APluginThatDoesNotLoadIsNamed) {
 }
 
 TEST(IoPlugin, TiffImagesMatchImread) {
-  REQUIRE_PLUGIN();
+  REQUIRE_CODEC_PLUGIN();
   if (!test::have_skimage()) {
     GTEST_SKIP() << "python3-skimage's sample images are not installed";
   }
@@ -105,7 +105,7 @@ TEST(IoPlugin, TiffImagesMatchImread) {
     EXPECT_EQ(max_difference(frame->image, expected), 0) << name;
     EXPECT_FALSE(reader.next());
     // The TIFF header's size is read without decoding.
-    const ForeignHeader header = probe_foreign(span_of(iotest::read_file(path)));
+    const ForeignHeader header = probe_foreign(plugin_span(iotest::read_file(path)));
     EXPECT_EQ(header.kind, "TIFF");
     EXPECT_EQ(header.width, static_cast<std::uint64_t>(expected.cols)) << name;
     EXPECT_EQ(header.height, static_cast<std::uint64_t>(expected.rows)) << name;
@@ -116,34 +116,34 @@ TEST(IoPlugin, TiffImagesMatchImread) {
   // float RGB TIFFs back in the order it wrote them, so it cannot serve as the oracle there.)
   for (int type : {CV_8UC3, CV_16UC3, CV_16UC4}) {
     const cv::Mat bgr = iotest::random_image(7, 9, type, 3);
-    const Frame frame = decode_image(span_of(imencode(".tif", bgr)));
+    const Frame frame = decode_image(plugin_span(plugin_imencode(".tif", bgr)));
     EXPECT_EQ(max_difference(frame.image, bgr_to_rgb(bgr)), 0) << type;
   }
 }
 
 TEST(IoPlugin, BmpAndWebpComeBackInRgbOrder) {
-  REQUIRE_PLUGIN();
+  REQUIRE_CODEC_PLUGIN();
   const cv::Mat bgr = iotest::random_image(13, 10, CV_8UC3, 4);
-  const Frame bmp = decode_image(span_of(imencode(".bmp", bgr)));
+  const Frame bmp = decode_image(plugin_span(plugin_imencode(".bmp", bgr)));
   EXPECT_EQ(max_difference(bmp.image, bgr_to_rgb(bgr)), 0);
-  const std::string webp = imencode(".webp", bgr, {cv::IMWRITE_WEBP_QUALITY, 101});
+  const std::string webp = plugin_imencode(".webp", bgr, {cv::IMWRITE_WEBP_QUALITY, 101});
   if (webp.empty()) {
     GTEST_SKIP() << "this OpenCV writes no WebP";
   }
-  const Frame lossless = decode_image(span_of(webp));
+  const Frame lossless = decode_image(plugin_span(webp));
   EXPECT_EQ(max_difference(lossless.image, bgr_to_rgb(bgr)), 0);
-  const ForeignHeader header = probe_foreign(span_of(webp));
+  const ForeignHeader header = probe_foreign(plugin_span(webp));
   EXPECT_EQ(header.kind, "WebP");
   EXPECT_EQ(header.width, 10u);
   EXPECT_EQ(header.height, 13u);
   const ForeignHeader lossy =
-      probe_foreign(span_of(imencode(".webp", bgr, {cv::IMWRITE_WEBP_QUALITY, 80})));
+      probe_foreign(plugin_span(plugin_imencode(".webp", bgr, {cv::IMWRITE_WEBP_QUALITY, 80})));
   EXPECT_EQ(lossy.width, 10u);
   EXPECT_EQ(lossy.height, 13u);
 }
 
 TEST(IoPlugin, HugeHeadersAreRefusedBeforeDecoding) {
-  std::string bmp = imencode(".bmp", iotest::random_image(4, 4, CV_8UC3));
+  std::string bmp = plugin_imencode(".bmp", iotest::random_image(4, 4, CV_8UC3));
   ASSERT_GT(bmp.size(), 26u);
   for (int at : {18, 22}) {             // BITMAPINFOHEADER width and height, little-endian
     bmp[at] = static_cast<char>(0xa0);  // 100000 = 0x186a0
@@ -152,15 +152,15 @@ TEST(IoPlugin, HugeHeadersAreRefusedBeforeDecoding) {
     bmp[at + 3] = 0;
   }
   cv::Mat image;
-  EXPECT_EQ(error_of([&] { decode_other(span_of(bmp), image, {}, "'x.bmp'"); }),
+  EXPECT_EQ(error_of([&] { decode_other(plugin_span(bmp), image, {}, "'x.bmp'"); }),
             "'x.bmp' announces 100000x100000 pixels (10000000000), more than the limit of "
             "268435456 pixels");
 }
 
 TEST(IoPlugin, DecodedSizeIsCheckedAgainstTheLimit) {
-  REQUIRE_PLUGIN();
+  REQUIRE_CODEC_PLUGIN();
   // GIF-like unknown header sizes: use a TIFF whose probe we defeat by limits on the decode.
-  const std::string tiff = imencode(".tif", iotest::random_image(10, 10, CV_8UC1));
+  const std::string tiff = plugin_imencode(".tif", iotest::random_image(10, 10, CV_8UC1));
   cv::Mat image;
   plugin::ImgcodecsResult result;
   imgcodecs_plugin().decode(reinterpret_cast<const unsigned char*>(tiff.data()), tiff.size(), 99,
@@ -172,27 +172,27 @@ TEST(IoPlugin, DecodedSizeIsCheckedAgainstTheLimit) {
 }
 
 TEST(IoPlugin, BytesOfNoKnownFormatAreNotAnImage) {
-  REQUIRE_PLUGIN();
+  REQUIRE_CODEC_PLUGIN();
   const std::string path = iotest::temp_dir() + "/x";
   iotest::write_file(path, "<html><body>not an image</body></html>");
   EXPECT_EQ(error_of([&] { FrameReader(path).next(); }),
             quote(path) + " is not an image eq-tools can read (starts with bytes 3c 68 74 6d)");
   // A damaged file of a known format says what it seemed to be.
-  std::string tiff = imencode(".tif", iotest::random_image(8, 8, CV_8UC3));
+  std::string tiff = plugin_imencode(".tif", iotest::random_image(8, 8, CV_8UC3));
   tiff.resize(12);
   cv::Mat image;
   EXPECT_EQ(error_of([&] {
-              decode_other(span_of(tiff), image, {}, "'x.tif'");
+              decode_other(plugin_span(tiff), image, {}, "'x.tif'");
             }).rfind("cannot decode 'x.tif' (TIFF): ", 0),
             0u);
 }
 
 TEST(IoPlugin, AnOtherFormatMayEndAStream) {
-  REQUIRE_PLUGIN();
+  REQUIRE_CODEC_PLUGIN();
   const cv::Mat first = iotest::random_image(3, 3, CV_8UC1, 1);
   const cv::Mat bgr = iotest::random_image(5, 4, CV_8UC3, 2);
   const std::string path = iotest::temp_dir() + "/png-then-bmp";
-  iotest::write_file(path, encode(first, {Format::png}) + imencode(".bmp", bgr));
+  iotest::write_file(path, encode(first, {Format::png}) + plugin_imencode(".bmp", bgr));
   FrameReader reader(path);
   ASSERT_TRUE(reader.next());
   const auto second = reader.next();

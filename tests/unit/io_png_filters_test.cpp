@@ -71,7 +71,7 @@ std::string libpng_encode(const cv::Mat& image, const WriteSpec& spec) {
   return out;
 }
 
-cv::Mat decode(const std::string& bytes) {
+cv::Mat decode_filtered_png(const std::string& bytes) {
   cv::Mat image;
   decode_png({reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size()}, image, {},
              "'test.png'");
@@ -107,7 +107,7 @@ TEST(IoPngFilters, EveryFilterDepthChannelCountAndSizeDecodes) {
                          std::to_string(channels) + " channels, depth " + std::to_string(depth) +
                          ", filter " + std::to_string(filter) + ", " +
                          std::to_string(idat_count(bytes)) + " IDAT chunks");
-            EXPECT_EQ(max_difference(decode(bytes), image), 0);
+            EXPECT_EQ(max_difference(decode_filtered_png(bytes), image), 0);
           }
         }
       }
@@ -125,7 +125,8 @@ TEST(IoPngFilters, ThePhotosDecodeAsImgcodecsReadsThemWithEveryFilter) {
       const std::string bytes = libpng_encode(rgb, {filter});
       cv::Mat bgr = cv::imdecode(std::vector<unsigned char>(bytes.begin(), bytes.end()),
                                  cv::IMREAD_UNCHANGED);
-      EXPECT_EQ(max_difference(decode(bytes), iotest::bgr_to_rgb(bgr)), 0) << name << " " << filter;
+      EXPECT_EQ(max_difference(decode_filtered_png(bytes), iotest::bgr_to_rgb(bgr)), 0)
+          << name << " " << filter;
     }
   }
 }
@@ -133,11 +134,13 @@ TEST(IoPngFilters, ThePhotosDecodeAsImgcodecsReadsThemWithEveryFilter) {
 TEST(IoPngFilters, TransparencyAndInterlacingStillDecode) {
   cv::Mat rgb = random_image(9, 11, CV_8UC3, 5);
   rgb.at<cv::Vec3b>(2, 3) = cv::Vec3b(0, 0, 0);  // the transparent colour
-  const cv::Mat with_alpha = decode(libpng_encode(rgb, {PNG_FILTER_NONE, 8192, false, true}));
+  const cv::Mat with_alpha =
+      decode_filtered_png(libpng_encode(rgb, {PNG_FILTER_NONE, 8192, false, true}));
   ASSERT_EQ(with_alpha.channels(), 4);
   EXPECT_EQ(with_alpha.at<cv::Vec4b>(2, 3)[3], 0);
   EXPECT_EQ(with_alpha.at<cv::Vec4b>(0, 0)[3], 255);
-  const cv::Mat interlaced = decode(libpng_encode(rgb, {PNG_FILTER_PAETH, 8192, true}));
+  const cv::Mat interlaced =
+      decode_filtered_png(libpng_encode(rgb, {PNG_FILTER_PAETH, 8192, true}));
   EXPECT_EQ(max_difference(interlaced, rgb), 0);
 }
 
@@ -158,7 +161,7 @@ TEST(IoPngFilters, DataAfterTheZlibStreamIsAnError) {
   for (int i = 0; i < 4; ++i) {
     bytes[at + 8 + grown + static_cast<std::size_t>(i)] = static_cast<char>(crc >> (24 - 8 * i));
   }
-  const std::string message = eq::test::error_of([&] { decode(bytes); });
+  const std::string message = eq::test::error_of([&] { decode_filtered_png(bytes); });
   EXPECT_EQ(message.rfind("'test.png' is not a valid PNG: ", 0), 0u) << message;
 }
 

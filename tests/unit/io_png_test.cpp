@@ -20,19 +20,19 @@ using iotest::bgr_to_rgb;
 using iotest::max_difference;
 using iotest::random_image;
 
-ByteSpan span_of(const std::string& bytes) {
+ByteSpan png_span(const std::string& bytes) {
   return {reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size()};
 }
 
-cv::Mat decode(const std::string& bytes, const Limits& limits = {}) {
+cv::Mat decode_png_bytes(const std::string& bytes, const Limits& limits = {}) {
   cv::Mat image;
-  decode_png(span_of(bytes), image, limits, "'test.png'");
+  decode_png(png_span(bytes), image, limits, "'test.png'");
   return image;
 }
 
 using iotest::imdecode;
 
-std::string imencode(const cv::Mat& bgr) {
+std::string png_imencode(const cv::Mat& bgr) {
   std::vector<unsigned char> bytes;
   EXPECT_TRUE(cv::imencode(".png", bgr, bytes));
   return {bytes.begin(), bytes.end()};
@@ -50,8 +50,8 @@ cv::Mat as_imgcodecs_reads(const cv::Mat& image) {
   return rgba;
 }
 
-std::string message_of(const std::string& bytes, const Limits& limits = {}) {
-  return test::error_of([&] { decode(bytes, limits); });
+std::string png_message_of(const std::string& bytes, const Limits& limits = {}) {
+  return test::error_of([&] { decode_png_bytes(bytes, limits); });
 }
 
 // The offset of the first chunk of `type` (its length field).
@@ -94,7 +94,7 @@ TEST(IoPng, RoundTripsEveryDepthChannelCountAndSize) {
           SCOPED_TRACE(std::to_string(size.width) + "x" + std::to_string(size.height) + " " +
                        std::to_string(channels) + " channels, depth " + std::to_string(depth) +
                        ", level " + std::to_string(level));
-          EXPECT_EQ(max_difference(decode(bytes), image), 0);
+          EXPECT_EQ(max_difference(decode_png_bytes(bytes), image), 0);
           // imgcodecs, an independent decoder, reads our file as the same pixels.
           EXPECT_EQ(max_difference(bgr_to_rgb(imdecode(bytes)), as_imgcodecs_reads(image)), 0);
         }
@@ -106,7 +106,7 @@ TEST(IoPng, RoundTripsEveryDepthChannelCountAndSize) {
 TEST(IoPng, DecodesWhatImgcodecsEncodes) {
   for (int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1, CV_16UC3, CV_16UC4}) {
     const cv::Mat bgr = random_image(37, 41, type, 9);
-    EXPECT_EQ(max_difference(decode(imencode(bgr)), bgr_to_rgb(bgr)), 0) << type;
+    EXPECT_EQ(max_difference(decode_png_bytes(png_imencode(bgr)), bgr_to_rgb(bgr)), 0) << type;
   }
 }
 
@@ -116,7 +116,7 @@ TEST(IoPng, EncodesNonContinuousImages) {
   ASSERT_FALSE(roi.isContinuous());
   std::string bytes;
   encode_png(roi, 1, bytes);
-  EXPECT_EQ(max_difference(decode(bytes), roi), 0);
+  EXPECT_EQ(max_difference(decode_png_bytes(bytes), roi), 0);
 }
 
 // Every PNG among the sample images (8-bit and 16-bit RGB, RGBA, gray, 1-bit gray, palettes
@@ -133,7 +133,7 @@ TEST(IoPng, SampleImagesMatchImread) {
     const std::string path = entry.path().string();
     const cv::Mat expected = bgr_to_rgb(cv::imread(path, cv::IMREAD_UNCHANGED));
     ASSERT_FALSE(expected.empty()) << path;
-    const cv::Mat ours = decode(iotest::read_file(path));
+    const cv::Mat ours = decode_png_bytes(iotest::read_file(path));
     EXPECT_EQ(ours.type(), expected.type()) << path;
     EXPECT_EQ(max_difference(ours, expected), 0) << path;
     ++count;
@@ -149,7 +149,7 @@ TEST(IoPng, SixteenBitSamplesAreInHostOrder) {
     GTEST_SKIP() << "python3-skimage's sample images are not installed";
   }
   const std::string bytes = iotest::read_file(test::skimage_data_dir() + "/chessboard_RGB.png");
-  const cv::Mat image = decode(bytes);
+  const cv::Mat image = decode_png_bytes(bytes);
   ASSERT_EQ(image.type(), CV_16UC3);
   // The first sample as stored in the file (big-endian, after the filter byte of row 0, which
   // is filter type None or Sub and leaves the first pixel as it is) equals ours as a number.
@@ -162,7 +162,8 @@ TEST(IoPng, LevelsTradeSizeForSpeed) {
   if (!test::have_skimage()) {
     GTEST_SKIP() << "python3-skimage's sample images are not installed";
   }
-  const cv::Mat photo = decode(iotest::read_file(test::skimage_data_dir() + "/camera.png"));
+  const cv::Mat photo =
+      decode_png_bytes(iotest::read_file(test::skimage_data_dir() + "/camera.png"));
   std::string stored, fast, best;
   encode_png(photo, 0, stored);
   encode_png(photo, 1, fast);
@@ -170,63 +171,63 @@ TEST(IoPng, LevelsTradeSizeForSpeed) {
   EXPECT_GT(stored.size(), photo.total());
   EXPECT_LT(fast.size(), stored.size() * 9 / 10);
   EXPECT_LT(best.size(), fast.size());
-  EXPECT_EQ(max_difference(decode(best), photo), 0);
+  EXPECT_EQ(max_difference(decode_png_bytes(best), photo), 0);
 }
 
 TEST(IoPng, AFlippedByteInIdatIsAnError) {
-  const std::string good = imencode(random_image(16, 16, CV_8UC3, 5));
+  const std::string good = png_imencode(random_image(16, 16, CV_8UC3, 5));
   const std::size_t idat = find_chunk(good, "IDAT");
   ASSERT_NE(idat, std::string::npos);
   std::string bad = good;
   bad[idat + 8 + 10] = static_cast<char>(bad[idat + 8 + 10] ^ 0x5a);
   // libpng inflates IDAT as it reads it, so zlib's checks may speak before the chunk's CRC.
-  EXPECT_EQ(message_of(bad).rfind("'test.png' is not a valid PNG: IDAT: ", 0), 0u)
-      << message_of(bad);
+  EXPECT_EQ(png_message_of(bad).rfind("'test.png' is not a valid PNG: IDAT: ", 0), 0u)
+      << png_message_of(bad);
   // With the CRC made to match, zlib's checks (or the row filters) still catch the change.
   fix_crc(bad, idat);
-  EXPECT_EQ(message_of(bad).rfind("'test.png' is not a valid PNG: IDAT: ", 0), 0u)
-      << message_of(bad);
+  EXPECT_EQ(png_message_of(bad).rfind("'test.png' is not a valid PNG: IDAT: ", 0), 0u)
+      << png_message_of(bad);
   // A flipped byte in the CRC itself.
   std::string bad_crc = good;
   const std::size_t crc_at = find_chunk(good, "IEND") - 1;
   bad_crc[crc_at] = static_cast<char>(bad_crc[crc_at] ^ 1);
-  EXPECT_EQ(message_of(bad_crc).rfind("'test.png' is not a valid PNG: IDAT: CRC error", 0), 0u)
-      << message_of(bad_crc);
+  EXPECT_EQ(png_message_of(bad_crc).rfind("'test.png' is not a valid PNG: IDAT: CRC error", 0), 0u)
+      << png_message_of(bad_crc);
 }
 
 TEST(IoPng, EveryFlippedByteIsAnErrorNotACrash) {
-  const std::string good = imencode(random_image(3, 5, CV_8UC4, 6));
+  const std::string good = png_imencode(random_image(3, 5, CV_8UC4, 6));
   for (std::size_t i = 0; i < good.size(); ++i) {
     std::string bad = good;
     bad[i] = static_cast<char>(bad[i] ^ 0x01);
-    EXPECT_THROW(decode(bad), Error) << "byte " << i << " of " << good.size();
+    EXPECT_THROW(decode_png_bytes(bad), Error) << "byte " << i << " of " << good.size();
   }
 }
 
 TEST(IoPng, EveryTruncationIsAnError) {
-  const std::string good = imencode(random_image(5, 3, CV_16UC1, 7));
+  const std::string good = png_imencode(random_image(5, 3, CV_16UC1, 7));
   for (std::size_t length = 0; length < good.size(); ++length) {
-    const std::string message = message_of(good.substr(0, length));
+    const std::string message = png_message_of(good.substr(0, length));
     EXPECT_EQ(message.rfind("'test.png' is", 0), 0u) << length << ": " << message;
   }
-  EXPECT_EQ(message_of(good.substr(0, good.size() - 30)),
+  EXPECT_EQ(png_message_of(good.substr(0, good.size() - 30)),
             "'test.png' is truncated: the PNG data ends before its IEND chunk");
 }
 
 TEST(IoPng, HugeHeadersAreRefusedBeforeAllocating) {
   // A valid IHDR announcing 100000 x 100000 RGBA pixels (40 GB), then nothing.
-  std::string png = imencode(random_image(1, 1, CV_8UC4));
+  std::string png = png_imencode(random_image(1, 1, CV_8UC4));
   const std::size_t ihdr = find_chunk(png, "IHDR");
   put_be32(png, ihdr + 8, 100000);
   put_be32(png, ihdr + 12, 100000);
   fix_crc(png, ihdr);
-  EXPECT_EQ(message_of(png),
+  EXPECT_EQ(png_message_of(png),
             "'test.png' announces 100000x100000 pixels (10000000000), more than the limit of "
             "268435456 pixels");
   // The limit is inclusive.
-  const std::string small = imencode(random_image(3, 5, CV_8UC1));
-  EXPECT_NE(message_of(small, {14}).find("announces 5x3 pixels (15)"), std::string::npos);
-  EXPECT_EQ(decode(small, {15}).total(), 15u);
+  const std::string small = png_imencode(random_image(3, 5, CV_8UC1));
+  EXPECT_NE(png_message_of(small, {14}).find("announces 5x3 pixels (15)"), std::string::npos);
+  EXPECT_EQ(decode_png_bytes(small, {15}).total(), 15u);
 }
 
 }  // namespace

@@ -30,13 +30,13 @@ using eq::test::error_of;
 using iotest::max_difference;
 using iotest::random_image;
 
-std::string imencode(const char* extension, const cv::Mat& bgr) {
+std::string stream_imencode(const char* extension, const cv::Mat& bgr) {
   std::vector<unsigned char> bytes;
   EXPECT_TRUE(cv::imencode(extension, bgr, bytes));
   return {bytes.begin(), bytes.end()};
 }
 
-std::vector<Frame> read_all(const std::string& path, const Limits& limits = {}) {
+std::vector<Frame> read_all_frames(const std::string& path, const Limits& limits = {}) {
   FrameReader reader(path, limits);
   std::vector<Frame> frames;
   while (auto frame = reader.next()) {
@@ -48,13 +48,13 @@ std::vector<Frame> read_all(const std::string& path, const Limits& limits = {}) 
   return frames;
 }
 
-struct Written {
+struct StreamWritten {
   cv::Mat image;
   Format format;
 };
 
 // Writes `frames` with a FrameWriter into a file and returns the file's path.
-std::string write_stream(const std::vector<Written>& frames, const std::string& name) {
+std::string write_stream(const std::vector<StreamWritten>& frames, const std::string& name) {
   const std::string path = iotest::temp_dir() + "/" + name;
   std::FILE* file = std::fopen(path.c_str(), "wb");
   EXPECT_NE(file, nullptr);
@@ -68,13 +68,13 @@ std::string write_stream(const std::vector<Written>& frames, const std::string& 
 }
 
 TEST(IoStream, ConcatenatedPngFramesComeBackOneByOne) {
-  std::vector<Written> frames;
+  std::vector<StreamWritten> frames;
   for (int i = 0; i < 5; ++i) {
     const int type = i % 2 == 0 ? CV_8UC3 : CV_16UC(1 + i % 4);
     frames.push_back({random_image(3 + i, 5 + 2 * i, type, i), Format::png});
   }
   const std::string path = write_stream(frames, "frames.png");
-  const auto back = read_all(path);
+  const auto back = read_all_frames(path);
   ASSERT_EQ(back.size(), frames.size());
   for (std::size_t i = 0; i < back.size(); ++i) {
     EXPECT_EQ(back[i].format, Format::png);
@@ -87,7 +87,7 @@ TEST(IoStream, ConcatenatedPngFramesComeBackOneByOne) {
 }
 
 TEST(IoStream, ConcatenatedPamAndMixedFramesComeBackOneByOne) {
-  const std::vector<Written> frames = {
+  const std::vector<StreamWritten> frames = {
       {random_image(224, 224, CV_8UC3, 1), Format::pam},
       {random_image(1, 1, CV_8UC4, 2), Format::pam},
       {random_image(5, 3, CV_16UC2, 3), Format::pam},
@@ -96,7 +96,7 @@ TEST(IoStream, ConcatenatedPamAndMixedFramesComeBackOneByOne) {
       {random_image(6, 6, CV_8UC4, 6), Format::png},
       {random_image(3, 5, CV_8UC3, 7), Format::pnm},
   };
-  const auto back = read_all(write_stream(frames, "mixed"));
+  const auto back = read_all_frames(write_stream(frames, "mixed"));
   ASSERT_EQ(back.size(), frames.size());
   for (std::size_t i = 0; i < back.size(); ++i) {
     EXPECT_EQ(back[i].format, frames[i].format) << i;
@@ -111,9 +111,9 @@ TEST(IoStream, StreamsWrittenByOthersAreRead) {
   const cv::Mat a = random_image(4, 5, CV_8UC3, 1);
   const cv::Mat b = random_image(6, 2, CV_16UC1, 2);
   const std::string path = iotest::temp_dir() + "/others";
-  iotest::write_file(path, imencode(".png", a) + imencode(".png", b) + "P2 2 1 255\n3 4\n\n" +
-                               "P3\n1 1\n255\n1 2 3\n");
-  const auto back = read_all(path);
+  iotest::write_file(path, stream_imencode(".png", a) + stream_imencode(".png", b) +
+                               "P2 2 1 255\n3 4\n\n" + "P3\n1 1\n255\n1 2 3\n");
+  const auto back = read_all_frames(path);
   ASSERT_EQ(back.size(), 4u);
   EXPECT_EQ(max_difference(back[0].image, iotest::bgr_to_rgb(a)), 0);
   EXPECT_EQ(max_difference(back[1].image, b), 0);
@@ -134,7 +134,7 @@ TEST(IoStream, AWriterWritesJpegFramesAmongOthers) {
   writer.write(photo, {Format::jpeg});
   EXPECT_EQ(writer.frames_written(), 3);
   std::fclose(file);
-  const auto back = read_all(path);
+  const auto back = read_all_frames(path);
   ASSERT_EQ(back.size(), 3u);
   EXPECT_EQ(back[0].format, Format::jpeg);
   EXPECT_EQ(max_difference(back[1].image, photo), 0);
@@ -219,10 +219,10 @@ TEST(IoStream, LimitsRefuseAFrameBeforeReadingIt) {
   const std::string png = iotest::temp_dir() + "/big.png";
   iotest::write_file(png, encode(random_image(64, 64, CV_8UC3), {Format::png}));
   EXPECT_NE(error_of([&] {
-              read_all(png, {1u << 20, 100});
+              read_all_frames(png, {1u << 20, 100});
             }).find("is longer than the limit of 100 bytes"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { read_all(png, {4095}); }).find("announces 64x64 pixels (4096)"),
+  EXPECT_NE(error_of([&] { read_all_frames(png, {4095}); }).find("announces 64x64 pixels (4096)"),
             std::string::npos);
 }
 

@@ -19,12 +19,12 @@ namespace {
 using iotest::max_difference;
 using iotest::random_image;
 
-struct Written {
+struct UndecodedWritten {
   cv::Mat image;
   Format format;
 };
 
-std::string stream_file(const std::vector<Written>& frames, const std::string& name) {
+std::string stream_file(const std::vector<UndecodedWritten>& frames, const std::string& name) {
   std::string bytes;
   for (const auto& f : frames) {
     bytes += encode(f.image, {f.format});
@@ -35,7 +35,7 @@ std::string stream_file(const std::vector<Written>& frames, const std::string& n
 }
 
 TEST(IoUndecoded, GivesTheFramesOfNextWithPngDecodedLater) {
-  const std::vector<Written> frames = {
+  const std::vector<UndecodedWritten> frames = {
       {random_image(5, 7, CV_8UC3, 1), Format::png},
       {random_image(3, 3, CV_16UC2, 2), Format::pam},
       {random_image(9, 4, CV_16UC1, 3), Format::png},

@@ -19,15 +19,16 @@ namespace {
 using json = nlohmann::json;
 using test::error_of;
 
-OnnxPreprocessing parse(const std::string& text) {
+OnnxPreprocessing parse_preprocessing(const std::string& text) {
   return parse_onnx_preprocessing(json::parse(text), "/m/p.json");
 }
 std::string parse_error(const std::string& text) {
-  return error_of([&] { parse(text); });
+  return error_of([&] { parse_preprocessing(text); });
 }
 
 TEST(OnnxPreprocessing, ReadsEveryKey) {
-  const auto pre = parse(R"({"kind": "reference", "group": "D4", "input_size": [48, 40],
+  const auto pre =
+      parse_preprocessing(R"({"kind": "reference", "group": "D4", "input_size": [48, 40],
       "resize": "linear", "channels": "bgr", "scale": 0.5, "mean": [1, 2, 3], "std": 2,
       "layout": "nchw", "reference": [0, 1.5], "output": "embedding"})");
   EXPECT_EQ(pre.kind, OnnxKind::reference);
@@ -41,7 +42,7 @@ TEST(OnnxPreprocessing, ReadsEveryKey) {
   EXPECT_EQ(pre.std, (std::vector<double>{2, 2, 2}));
   EXPECT_EQ(pre.reference, (std::vector<double>{0, 1.5}));
   EXPECT_EQ(pre.output, "embedding");
-  const auto group = parse(R"({"kind": "group", "group": "C4", "channels": "gray",
+  const auto group = parse_preprocessing(R"({"kind": "group", "group": "C4", "channels": "gray",
       "fields": 3, "pool": "max"})");
   EXPECT_EQ(group.channels, OnnxChannels::grey);
   EXPECT_EQ(group.fields, 3);
@@ -147,7 +148,7 @@ std::vector<float> oracle_input(const cv::Mat& rgb8, const std::vector<int>& ord
 TEST(OnnxPreprocessing, ChannelOrderScaleMeanAndStdFollowTheFormula) {
   const cv::Mat rgb = test::photo_sized("chelsea.png", {5, 3});
   ASSERT_EQ(rgb.type(), CV_8UC3);
-  auto pre = parse(R"({"kind": "scalar", "channels": "bgr", "mean": [0.1, 0.2, 0.3],
+  auto pre = parse_preprocessing(R"({"kind": "scalar", "channels": "bgr", "mean": [0.1, 0.2, 0.3],
                        "std": [0.5, 0.25, 2]})");
   std::vector<float> got(3 * 15);
   onnx_preprocess(rgb, pre, got.data());
@@ -174,7 +175,7 @@ TEST(OnnxPreprocessing, ChannelOrderScaleMeanAndStdFollowTheFormula) {
 
 TEST(OnnxPreprocessing, GreyIsTheLumaOfColourAndColourRepeatsGrey) {
   const cv::Mat rgb = test::photo_sized("coffee.png", {3, 5});
-  auto pre = parse(R"({"kind": "scalar", "channels": "grey"})");
+  auto pre = parse_preprocessing(R"({"kind": "scalar", "channels": "grey"})");
   std::vector<float> got(15);
   onnx_preprocess(rgb, pre, got.data());
   for (int y = 0; y < 5; ++y) {
@@ -193,7 +194,7 @@ TEST(OnnxPreprocessing, GreyIsTheLumaOfColourAndColourRepeatsGrey) {
   // Grey fed to an rgb network: three equal planes.
   cv::Mat grey;
   cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
-  pre = parse(R"({"kind": "scalar", "channels": "rgb"})");
+  pre = parse_preprocessing(R"({"kind": "scalar", "channels": "rgb"})");
   std::vector<float> planes(45);
   onnx_preprocess(grey, pre, planes.data());
   for (std::size_t i = 0; i < 15; ++i) {
@@ -205,7 +206,7 @@ TEST(OnnxPreprocessing, GreyIsTheLumaOfColourAndColourRepeatsGrey) {
 
 TEST(OnnxPreprocessing, ResizesToTheDeclaredSize) {
   const cv::Mat rgb = test::photo_sized("astronaut.png", {64, 64});
-  auto pre = parse(R"({"kind": "scalar", "channels": "rgb", "input_size": [32, 16],
+  auto pre = parse_preprocessing(R"({"kind": "scalar", "channels": "rgb", "input_size": [32, 16],
                        "resize": "area"})");
   EXPECT_EQ(onnx_input_size(pre, {64, 64}), cv::Size(32, 16));
   std::vector<float> got(3 * 32 * 16);

@@ -21,7 +21,7 @@ namespace {
 using json = nlohmann::json;
 using test::error_of;
 
-std::string fixture(const std::string& name) {
+std::string onnx_fixture(const std::string& name) {
   return test::source_dir() + "/tests/fixtures/onnx/" + name;
 }
 
@@ -29,20 +29,20 @@ std::string fixture(const std::string& name) {
 OnnxScorer scorer_for(const std::string& name) {
   NetworkSettings settings;
   settings.probe = name != "not_equivariant";
-  return OnnxScorer(NetworkFormat::onnx, fixture(name + ".onnx"), fixture(name + ".json"),
+  return OnnxScorer(NetworkFormat::onnx, onnx_fixture(name + ".onnx"), onnx_fixture(name + ".json"),
                     settings);
 }
 
-const json& torch_cases() {
+const json& onnx_torch_cases() {
   static const json cases = [] {
-    std::ifstream in(fixture("torch_outputs.json"));
+    std::ifstream in(onnx_fixture("torch_outputs.json"));
     return json::parse(in)["cases"];
   }();
   return cases;
 }
 
 // The crop of a case, as make_fixtures.py cut it.
-cv::Mat case_image(const json& c) {
+cv::Mat onnx_case_image(const json& c) {
   const auto crop = c["crop"];
   return test::photo(c["photo"].get<std::string>())(cv::Rect(crop[0].get<int>(), crop[1].get<int>(),
                                                              crop[2].get<int>(),
@@ -65,9 +65,9 @@ class OnnxScorerTest : public ::testing::Test {
 void expect_reference_network_matches_torch(const std::string& name) {
   auto scorer = scorer_for(name);
   int compared = 0;
-  for (const auto& c : torch_cases()) {
+  for (const auto& c : onnx_torch_cases()) {
     SCOPED_TRACE(name + " on " + c["photo"].get<std::string>());
-    const Orbit orbit(case_image(c), test::make_spec("C4"));
+    const Orbit orbit(onnx_case_image(c), test::make_spec("C4"));
     std::vector<const cv::Mat*> images;
     for (int i = 0; i < 4; ++i) {
       images.push_back(&orbit.element(i));
@@ -111,9 +111,9 @@ TEST_F(OnnxScorerTest, AUserNetworkWithItsOwnReferenceAndPreProcessingMatchesTor
 TEST_F(OnnxScorerTest, GroupNetworksMatchTorchAndScoreByTheInverseElement) {
   for (const std::string name : {"c4_pooled", "not_equivariant"}) {
     auto scorer = scorer_for(name);
-    for (const auto& c : torch_cases()) {
+    for (const auto& c : onnx_torch_cases()) {
       SCOPED_TRACE(name + " on " + c["photo"].get<std::string>());
-      const Orbit orbit(case_image(c), test::make_spec("C4"));
+      const Orbit orbit(onnx_case_image(c), test::make_spec("C4"));
       const auto a = scorer.activations(orbit.canvas_image(), orbit.group());
       const auto want = c[name]["outputs"].get<std::vector<double>>();
       ASSERT_EQ(a.size(), 4u);
@@ -132,9 +132,9 @@ TEST_F(OnnxScorerTest, GroupNetworksMatchTorchAndScoreByTheInverseElement) {
 
 TEST_F(OnnxScorerTest, UnpooledRegularFieldsMatchTorchAndPoolByMax) {
   auto scorer = scorer_for("c4_fields");
-  for (const auto& c : torch_cases()) {
+  for (const auto& c : onnx_torch_cases()) {
     SCOPED_TRACE(c["photo"].get<std::string>());
-    const Orbit orbit(case_image(c), test::make_spec("C4"));
+    const Orbit orbit(onnx_case_image(c), test::make_spec("C4"));
     const cv::Mat& image = orbit.canvas_image();
     const Tensor out = scorer.forward({&image});
     const auto& want = c["c4_fields"];
@@ -222,9 +222,10 @@ TEST_F(OnnxScorerTest, BatchedEqualsOneByOne) {
 }
 
 TEST_F(OnnxScorerTest, MakeScorerKnowsOnnxAndNamesTheModel) {
-  auto scorer = make_scorer("onnx:" + fixture("reference_cnn.onnx"));
-  EXPECT_EQ(scorer->name(), "onnx:" + fixture("reference_cnn.onnx"));
-  auto named = make_scorer("onnx:" + fixture("c4_fields.onnx") + ":" + fixture("c4_fields.json"));
+  auto scorer = make_scorer("onnx:" + onnx_fixture("reference_cnn.onnx"));
+  EXPECT_EQ(scorer->name(), "onnx:" + onnx_fixture("reference_cnn.onnx"));
+  auto named =
+      make_scorer("onnx:" + onnx_fixture("c4_fields.onnx") + ":" + onnx_fixture("c4_fields.json"));
   const Orbit orbit(test::photo_sized("chelsea.png", {20, 20}), test::make_spec("C4"));
   EXPECT_EQ(named->score(orbit).size(), 4u);
 }
@@ -241,9 +242,9 @@ TEST_F(OnnxScorerTest, OutputsThatDoNotFitTheGroupAreRefusedWithExpectedAndGot) 
   const Orbit c8(test::photo_sized("chelsea.png", {12, 12}), test::make_spec("C8"));
   const auto error = [&](const std::string& model, const std::string& pre, const Orbit& orbit) {
     const std::string dir = folder_with(pre);
-    return error_of([&] { OnnxScorer(fixture(model), dir + "/p.json").score(orbit); });
+    return error_of([&] { OnnxScorer(onnx_fixture(model), dir + "/p.json").score(orbit); });
   };
-  const std::string ref = "'" + fixture("reference_cnn.onnx") + "'";
+  const std::string ref = "'" + onnx_fixture("reference_cnn.onnx") + "'";
   EXPECT_EQ(error("reference_cnn.onnx", R"({"kind": "scalar", "channels": "rgb"})", c4),
             "the ONNX model " + ref +
                 " gave an output of shape [4, 16] for a batch of 4 "
@@ -256,14 +257,14 @@ TEST_F(OnnxScorerTest, OutputsThatDoNotFitTheGroupAreRefusedWithExpectedAndGot) 
              " gave an output of shape [4, 16] for a batch of 4 "
              "images; expected [4, 3] (one feature vector per image, as long as the reference")
                 .substr(0, 120));
-  const std::string ne = "'" + fixture("not_equivariant.onnx") + "'";
+  const std::string ne = "'" + onnx_fixture("not_equivariant.onnx") + "'";
   EXPECT_EQ(
       error("not_equivariant.onnx", R"({"kind": "group", "group": "C8", "channels": "rgb"})", c8),
       "the ONNX model " + ne +
           " gave an output of shape [1, 4] for one image of C8; "
           "expected [1, 8 * F] or [1, 8 * F, H, W] (F regular fields of 8 channels, "
           "field-major)");
-  const std::string fields = "'" + fixture("c4_fields.onnx") + "'";
+  const std::string fields = "'" + onnx_fixture("c4_fields.onnx") + "'";
   EXPECT_EQ(error("c4_fields.onnx",
                   R"({"kind": "group", "group": "C4", "channels": "rgb", "fields": 3})", c4),
             "the ONNX model " + fields +
@@ -271,11 +272,12 @@ TEST_F(OnnxScorerTest, OutputsThatDoNotFitTheGroupAreRefusedWithExpectedAndGot) 
                 "of C4; expected [1, 12] or [1, 12, H, W] (3 regular fields of 4 channels, "
                 "field-major)");
   const std::string dir = folder_with(R"({"kind": "group", "group": "C4", "channels": "rgb"})");
-  EXPECT_EQ(error_of([&] { OnnxScorer(fixture("c4_pooled.onnx"), dir + "/p.json").score(c8); }),
-            "the ONNX model '" + fixture("c4_pooled.onnx") +
-                "' was made for C4 (its "
-                "pre-processing file '" +
-                dir + "/p.json' says so), but the orbit is of C8; use -g C4");
+  EXPECT_EQ(
+      error_of([&] { OnnxScorer(onnx_fixture("c4_pooled.onnx"), dir + "/p.json").score(c8); }),
+      "the ONNX model '" + onnx_fixture("c4_pooled.onnx") +
+          "' was made for C4 (its "
+          "pre-processing file '" +
+          dir + "/p.json' says so), but the orbit is of C8; use -g C4");
 }
 
 TEST_F(OnnxScorerTest, ModelsThatCannotBeReadAreRefusedNamingTheFile) {

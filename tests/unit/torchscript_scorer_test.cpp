@@ -21,25 +21,25 @@ namespace {
 using json = nlohmann::json;
 using test::error_of;
 
-std::string fixture(const std::string& name) {
+std::string torch_fixture(const std::string& name) {
   return test::source_dir() + "/tests/fixtures/torchscript/" + name;
 }
 
 OnnxScorer torch_scorer(const std::string& name, const std::string& pre = "",
                         NetworkSettings settings = {}) {
-  return OnnxScorer(NetworkFormat::torchscript, fixture(name + ".pt"),
-                    fixture((pre.empty() ? name : pre) + ".json"), settings);
+  return OnnxScorer(NetworkFormat::torchscript, torch_fixture(name + ".pt"),
+                    torch_fixture((pre.empty() ? name : pre) + ".json"), settings);
 }
 
-const json& torch_cases() {
+const json& torchscript_torch_cases() {
   static const json cases = [] {
-    std::ifstream in(fixture("torch_outputs.json"));
+    std::ifstream in(torch_fixture("torch_outputs.json"));
     return json::parse(in)["cases"];
   }();
   return cases;
 }
 
-cv::Mat case_image(const json& c) {
+cv::Mat torch_case_image(const json& c) {
   const auto crop = c["crop"];
   return test::photo(c["photo"].get<std::string>())(cv::Rect(crop[0].get<int>(), crop[1].get<int>(),
                                                              crop[2].get<int>(),
@@ -69,9 +69,9 @@ TEST_F(TorchScriptScorerTest, GroupNetworksMatchTorchWithinOneInTenThousand) {
   for (const std::string name : {"c4_sym", "d4_sym"}) {
     auto scorer = torch_scorer(name);
     const std::string group = name == "c4_sym" ? "C4" : "D4";
-    for (const auto& c : torch_cases()) {
+    for (const auto& c : torchscript_torch_cases()) {
       SCOPED_TRACE(name + " on " + c["photo"].get<std::string>());
-      const Orbit orbit(case_image(c), test::make_spec(group));
+      const Orbit orbit(torch_case_image(c), test::make_spec(group));
       const auto a = scorer.activations(orbit.canvas_image(), orbit.group());
       const auto want = c[name].get<std::vector<double>>();
       ASSERT_EQ(a.size(), want.size());
@@ -89,9 +89,9 @@ TEST_F(TorchScriptScorerTest, GroupNetworksMatchTorchWithinOneInTenThousand) {
 
 TEST_F(TorchScriptScorerTest, ReferenceNetworkMatchesTorchOnTheBatchedOrbit) {
   auto scorer = torch_scorer("reference_cnn");
-  for (const auto& c : torch_cases()) {
+  for (const auto& c : torchscript_torch_cases()) {
     SCOPED_TRACE(c["photo"].get<std::string>());
-    const Orbit orbit(case_image(c), test::make_spec("C4"));
+    const Orbit orbit(torch_case_image(c), test::make_spec("C4"));
     std::vector<const cv::Mat*> images;
     for (int i = 0; i < 4; ++i) {
       images.push_back(&orbit.element(i));
@@ -129,7 +129,7 @@ TEST_F(TorchScriptScorerTest, TheProbeRefusesBrokenNetworksWithTheDeviationAndAH
   const Orbit orbit(probe_image({30, 30}, CV_8UC3), test::make_spec("C4"));
   auto reversed = torch_scorer("c4_reversed");
   const std::string r = error_of([&] { reversed.score(orbit); });
-  EXPECT_NE(r.find("the TorchScript model '" + fixture("c4_reversed.pt") +
+  EXPECT_NE(r.find("the TorchScript model '" + torch_fixture("c4_reversed.pt") +
                    "' is not equivariant on the probe image at 30x30"),
             std::string::npos)
       << r;
@@ -142,16 +142,17 @@ TEST_F(TorchScriptScorerTest, TheProbeRefusesBrokenNetworksWithTheDeviationAndAH
   // ... and a network that runs on it is measured too.
   OnnxScorer resized(NetworkFormat::onnx,
                      test::source_dir() + "/tests/fixtures/onnx/c4_pooled.onnx",
-                     fixture("c4_nonsquare.json"));
+                     torch_fixture("c4_nonsquare.json"));
   const std::string rs = error_of([&] { resized.score(orbit); });
   EXPECT_NE(rs.find("differ from the probe's permuted ones by"), std::string::npos) << rs;
   EXPECT_NE(rs.find("its input_size [48, 32] is not square"), std::string::npos) << rs;
 
-  OnnxScorer reducemean(NetworkFormat::onnx, fixture("c4_reducemean.onnx"),
-                        fixture("c4_reducemean.json"));
+  OnnxScorer reducemean(NetworkFormat::onnx, torch_fixture("c4_reducemean.onnx"),
+                        torch_fixture("c4_reducemean.json"));
   const std::string m = error_of([&] { reducemean.score(orbit); });
-  EXPECT_NE(m.find("the ONNX model '" + fixture("c4_reducemean.onnx") + "' is not equivariant"),
-            std::string::npos)
+  EXPECT_NE(
+      m.find("the ONNX model '" + torch_fixture("c4_reducemean.onnx") + "' is not equivariant"),
+      std::string::npos)
       << m;
   EXPECT_NE(m.find("a mean over H and W"), std::string::npos) << m;
 
@@ -210,11 +211,13 @@ TEST_F(TorchScriptScorerTest, DevicesAndFilesAreRefusedInOneLine) {
   NetworkSettings cuda;
   cuda.device = "cuda";
   const std::string e = error_of([&] { torch_scorer("c4_sym", "", cuda); });
-  EXPECT_EQ(e, "cannot read the TorchScript model '" + fixture("c4_sym.pt") +
+  EXPECT_EQ(e, "cannot read the TorchScript model '" + torch_fixture("c4_sym.pt") +
                    "': device 'cuda': this libtorch was built without CUDA; use --device cpu");
-  const std::string missing = error_of(
-      [&] { OnnxScorer(NetworkFormat::torchscript, fixture("none.pt"), fixture("c4_sym.json")); });
-  EXPECT_EQ(missing.find("cannot read the TorchScript model '" + fixture("none.pt") + "': "), 0u)
+  const std::string missing = error_of([&] {
+    OnnxScorer(NetworkFormat::torchscript, torch_fixture("none.pt"), torch_fixture("c4_sym.json"));
+  });
+  EXPECT_EQ(missing.find("cannot read the TorchScript model '" + torch_fixture("none.pt") + "': "),
+            0u)
       << missing;
   EXPECT_EQ(missing.find('\n'), std::string::npos) << missing;
 }

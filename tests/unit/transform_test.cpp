@@ -15,8 +15,6 @@
 namespace eq {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 Affine2 random_affine(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-3.0, 3.0);
   Eigen::Matrix<double, 2, 3> rows;
@@ -93,9 +91,9 @@ TEST(Affine2, MirrorsAndDistance) {
 
 // rotation_angle() is the angle of the rotation part, CCW as displayed, in (-pi, pi].
 double wrapped(double t) {
-  double w = std::remainder(t, 2.0 * kPi);  // [-pi, pi]
-  if (w <= -kPi)
-    w += 2.0 * kPi;
+  double w = std::remainder(t, 2.0 * std::numbers::pi);  // [-pi, pi]
+  if (w <= -std::numbers::pi)
+    w += 2.0 * std::numbers::pi;
   return w;
 }
 
@@ -110,8 +108,8 @@ TEST(Affine2, RotationAngleOfEveryElement) {
       // The same for the inverse map, for products, and through a placement offset.
       const Affine2 inv = a.inverse();
       const double t = inv.rotation_angle();
-      EXPECT_GT(t, -kPi);
-      EXPECT_LE(t, kPi);
+      EXPECT_GT(t, -std::numbers::pi);
+      EXPECT_LE(t, std::numbers::pi);
       EXPECT_NEAR(t, wrapped(g.angle(g.inverse(i))), 1e-12);
       const Affine2 placed = a * Affine2::translation(3, 0);
       EXPECT_NEAR(placed.rotation_angle(), expected, 1e-12);
@@ -138,7 +136,7 @@ TEST(Affine2, HalfTurnIsPlusPi) {
   rows << -1.0, -0.0, 5.0, -0.0, -1.0, 5.0;
   half_turns.push_back(Affine2::from_rows(rows));
   for (std::size_t k = 0; k < half_turns.size(); ++k) {
-    EXPECT_EQ(half_turns[k].rotation_angle(), kPi) << "case " << k;
+    EXPECT_EQ(half_turns[k].rotation_angle(), std::numbers::pi) << "case " << k;
   }
 }
 

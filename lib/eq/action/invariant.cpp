@@ -27,15 +27,17 @@ class Invariant : public FieldType {
   void describe(Json&) const override {}
 };
 
-std::shared_ptr<const FieldType> parse(Attributes&) {
+std::shared_ptr<const FieldType> parse_invariant(Attributes&) {
   return std::make_shared<Invariant>();
 }
 
 }  // namespace
 
 FieldTypeInfo invariant_type() {
-  return {
-      "invariant", "a value the rotation does not change (a gripper, a relative yaw)", {}, parse};
+  return {"invariant",
+          "a value the rotation does not change (a gripper, a relative yaw)",
+          {},
+          parse_invariant};
 }
 
 }  // namespace eq::action

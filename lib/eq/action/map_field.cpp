@@ -230,7 +230,7 @@ class MapType : public FieldType {
   Layout m_layout;
 };
 
-std::shared_ptr<const FieldType> parse(Attributes& attributes) {
+std::shared_ptr<const FieldType> parse_map_field(Attributes& attributes) {
   const Interpolation interpolation =
       parse_interpolation(attributes.choice("interpolation", {"bilinear", "nearest"}, "bilinear"));
   const double fill = attributes.number("fill").value_or(0.0);
@@ -250,7 +250,7 @@ FieldTypeInfo map_type() {
           "observation; channels kept (interpolation=bilinear|nearest, fill=V, "
           "layout=hw|hwc|chw)",
           {"interpolation", "fill", "layout"},
-          parse};
+          parse_map_field};
 }
 
 }  // namespace eq::action

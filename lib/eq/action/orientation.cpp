@@ -10,8 +10,6 @@
 namespace eq::action {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 enum class Motion { absolute, base_delta, tool_delta, invariant };
 enum class Representation { quaternion, axis_angle, euler, matrix };
 
@@ -29,7 +27,7 @@ std::string motion_name(Motion m) {
   return kMotions[static_cast<std::size_t>(m)];
 }
 
-Json numbers_json(const double* v, std::size_t n) {
+Json array_json(const double* v, std::size_t n) {
   Json out = Json::array();
   for (std::size_t i = 0; i < n; ++i) {
     out.push_back(float_json(v[i]));
@@ -146,11 +144,11 @@ class Format {
         like[0].is_array()) {
       Json out = Json::array();
       for (std::size_t r = 0; r < 3; ++r) {
-        out.push_back(numbers_json(v.data() + 3 * r, 3));
+        out.push_back(array_json(v.data() + 3 * r, 3));
       }
       return out;
     }
-    return numbers_json(v.data(), v.size());
+    return array_json(v.data(), v.size());
   }
 
   Eigen::Quaterniond quaternion(const std::vector<double>& v) const {
@@ -170,7 +168,7 @@ class Format {
   }
 
   Eigen::Vector3d radians(const std::vector<double>& v) const {
-    const double k = degrees ? kPi / 180.0 : 1.0;
+    const double k = degrees ? std::numbers::pi / 180.0 : 1.0;
     return Eigen::Vector3d(v[0], v[1], v[2]) * k;
   }
 
@@ -208,7 +206,8 @@ class Format {
         const Eigen::Matrix3d mapped = absolute
                                            ? Eigen::Matrix3d(turn.rz * r)
                                            : Eigen::Matrix3d(turn.rz * r * turn.rz.transpose());
-        const Eigen::Vector3d e = matrix_to_euler(mapped, axes) * (degrees ? 180.0 / kPi : 1.0);
+        const Eigen::Vector3d e =
+            matrix_to_euler(mapped, axes) * (degrees ? 180.0 / std::numbers::pi : 1.0);
         return {e.x(), e.y(), e.z()};
       }
       default: {
@@ -228,7 +227,7 @@ class Format {
 
   double distance(const std::vector<double>& a, const std::vector<double>& b) const {
     const double d = rotation_distance(rotation(a), rotation(b));
-    return representation == Representation::euler && degrees ? d * 180.0 / kPi : d;
+    return representation == Representation::euler && degrees ? d * 180.0 / std::numbers::pi : d;
   }
 };
 
@@ -363,11 +362,11 @@ class PoseType : public FieldType {
   Json join(const Parts& parts, const Json& like) const {
     if (like.is_array() && like.size() == 2 && like[0].is_array()) {
       return Json::array(
-          {numbers_json(parts.position.data(), 3), m_format.write(parts.orientation, like[1])});
+          {array_json(parts.position.data(), 3), m_format.write(parts.orientation, like[1])});
     }
     std::vector<double> all = parts.position;
     all.insert(all.end(), parts.orientation.begin(), parts.orientation.end());
-    return numbers_json(all.data(), all.size());
+    return array_json(all.data(), all.size());
   }
 
   Format m_format;

@@ -37,7 +37,7 @@ class PixelType : public FieldType {
 };
 
 template <bool kPoint>
-std::shared_ptr<const FieldType> parse(Attributes& attributes) {
+std::shared_ptr<const FieldType> parse_pixel(Attributes& attributes) {
   const bool yx = attributes.choice("order", {"xy", "yx"}, "xy") == "yx";
   return std::make_shared<PixelType>(kPoint, yx);
 }
@@ -48,7 +48,7 @@ FieldTypeInfo pixel_point_type() {
   return {"pixel_point",
           "a pixel [x, y] (or [row, col] with order=yx), mapped as a point",
           {"order"},
-          parse<true>};
+          parse_pixel<true>};
 }
 
 FieldTypeInfo pixel_vector_type() {
@@ -56,7 +56,7 @@ FieldTypeInfo pixel_vector_type() {
           "a pixel displacement [dx, dy] (or [drow, dcol] with order=yx), turned without the "
           "shift",
           {"order"},
-          parse<false>};
+          parse_pixel<false>};
 }
 
 }  // namespace eq::action

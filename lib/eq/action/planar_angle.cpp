@@ -9,7 +9,6 @@
 namespace eq::action {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kSnap = 1e-9;  // relative tolerance for "a half turn", "divides the turn"
 
 bool is_whole_multiple(double ratio) {
@@ -36,13 +35,13 @@ class PlanarAngle : public FieldType {
     const double angle = map.pixels.rotation_angle();
     double mapped;
     if (!map.pixels.mirrors()) {
-      if (std::abs(std::abs(angle) - kPi) < kSnap) {
+      if (std::abs(std::abs(angle) - std::numbers::pi) < kSnap) {
         mapped = std::fmod(std::floor(t / h), 2.0) == 0.0 ? t - h : t + h;
       } else {
-        mapped = t + angle / kPi * h;
+        mapped = t + angle / std::numbers::pi * h;
       }
     } else {
-      double c = std::remainder(h + angle / kPi * h, 2.0 * h);
+      double c = std::remainder(h + angle / std::numbers::pi * h, 2.0 * h);
       if (std::abs(std::abs(c) - h) < kSnap * h) {
         c = h;
       }
@@ -65,7 +64,7 @@ class PlanarAngle : public FieldType {
   }
 
  private:
-  double half_turn() const { return m_degrees ? 180.0 : kPi; }
+  double half_turn() const { return m_degrees ? 180.0 : std::numbers::pi; }
 
   static double read(const Json& value, const std::string& where) {
     return read_numbers(value, 1, where, "a number")[0];
@@ -79,10 +78,10 @@ class PlanarAngle : public FieldType {
   std::optional<std::pair<double, double>> m_wrap;
 };
 
-std::shared_ptr<const FieldType> parse(Attributes& attributes) {
+std::shared_ptr<const FieldType> parse_planar_angle(Attributes& attributes) {
   const bool degrees = attributes.choice("units", {"rad", "deg"}, "rad") == "deg";
   const bool clockwise = attributes.choice("sense", {"ccw", "cw"}, "ccw") == "cw";
-  const double turn = degrees ? 360.0 : 2.0 * kPi;
+  const double turn = degrees ? 360.0 : 2.0 * std::numbers::pi;
   const double period = attributes.number("period").value_or(turn);
   if (!(period > 0) || !is_whole_multiple(turn / period)) {
     attributes.bad("period", "a whole fraction of the full turn (" + number_text(turn) + ", " +
@@ -117,7 +116,7 @@ FieldTypeInfo planar_angle_type() {
           "an angle in the image plane, turned with the image (units=rad|deg, sense=ccw|cw, "
           "period=P, wrap=[lo,hi])",
           {"units", "sense", "period", "wrap"},
-          parse};
+          parse_planar_angle};
 }
 
 }  // namespace eq::action

@@ -8,12 +8,10 @@
 namespace eq::action {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 // Into (-pi, pi].
 double wrap_pi(double a) {
-  double r = std::remainder(a, 2.0 * kPi);
-  return r <= -kPi ? r + 2.0 * kPi : r;
+  double r = std::remainder(a, 2.0 * std::numbers::pi);
+  return r <= -std::numbers::pi ? r + 2.0 * std::numbers::pi : r;
 }
 
 // Intrinsic angles (a, b, c) with r = R_i(a) R_j(b) R_k(c), i = axes[0] ... in canonical ranges.
@@ -23,9 +21,10 @@ Eigen::Vector3d intrinsic_angles(const Eigen::Matrix3d& r, const std::array<int,
   Eigen::Vector3d e = r.eulerAngles(axes[0], axes[1], axes[2]);
   const bool proper = axes[0] == axes[2];
   const double b = proper ? e[1] : wrap_pi(e[1]);
-  const bool in_range = proper ? (b >= 0.0) : (std::abs(b) <= kPi / 2);
+  const bool in_range = proper ? (b >= 0.0) : (std::abs(b) <= std::numbers::pi / 2);
   if (!in_range) {
-    e = Eigen::Vector3d(e[0] + kPi, proper ? -b : kPi - b, e[2] + kPi);
+    e = Eigen::Vector3d(e[0] + std::numbers::pi, proper ? -b : std::numbers::pi - b,
+                        e[2] + std::numbers::pi);
   }
   e[0] = wrap_pi(e[0]);
   e[1] = proper ? e[1] : wrap_pi(e[1]);

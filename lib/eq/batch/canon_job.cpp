@@ -45,7 +45,7 @@ std::vector<std::unique_ptr<Scorer>> make_scorers(const ScorerOptions& scoring, 
 
 // --- frame streams ---
 
-struct FrameTask {
+struct CanonTask {
   io::UndecodedFrame input;  // a PNG frame is decoded by the worker
   int number = 0;
   std::optional<TransformRecord> applied;     // --apply
@@ -81,12 +81,12 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
   io::FrameWriter writer(out);
   Progress progress(true, o.batch.total > 0 ? std::optional<long>(o.batch.total) : std::nullopt);
 
-  const std::function<std::optional<FrameTask>()> next = [&]() -> std::optional<FrameTask> {
+  const std::function<std::optional<CanonTask>()> next = [&]() -> std::optional<CanonTask> {
     auto frame = reader.next_undecoded();
     if (!frame)
       return std::nullopt;
     const int number = reader.frames_read();
-    FrameTask task;
+    CanonTask task;
     // A task in flight holds its frame: a netpbm image (whose memory the reader reuses once
     // nobody holds it) or a PNG frame's encoded bytes, which the worker decodes.
     task.input = std::move(*frame);
@@ -101,7 +101,7 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
     }
     return task;
   };
-  const std::function<CanonicalFrame(FrameTask&, int)> work = [&](FrameTask& task, int worker) {
+  const std::function<CanonicalFrame(CanonTask&, int)> work = [&](CanonTask& task, int worker) {
     task.input.decode();
     const io::Frame& frame = task.input.frame;
     if (task.applied)
@@ -151,7 +151,7 @@ int run_frames(const CanonOptions& o, int threads, std::FILE* out) {
   };
   if (threads > 1)
     reader.allow_interrupt();
-  run_in_order<FrameTask, CanonicalFrame>(threads, 2 * static_cast<std::size_t>(threads), next,
+  run_in_order<CanonTask, CanonicalFrame>(threads, 2 * static_cast<std::size_t>(threads), next,
                                           work, emit, [&] { reader.interrupt(); });
   if (records)
     records->commit();

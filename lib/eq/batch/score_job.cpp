@@ -18,7 +18,7 @@
 namespace eq::batch {
 namespace {
 
-struct FrameTask {
+struct ScoreTask {
   int number = 0;
   io::UndecodedFrame input;  // a PNG frame is decoded by the worker
 };
@@ -84,13 +84,13 @@ int run_score(const ScoreOptions& o, std::FILE* out) {
 
   io::FrameReader reader(o.input, limits);
   Progress progress(true, total);
-  const std::function<std::optional<FrameTask>()> next = [&]() -> std::optional<FrameTask> {
+  const std::function<std::optional<ScoreTask>()> next = [&]() -> std::optional<ScoreTask> {
     auto frame = reader.next_undecoded();
     if (!frame)
       return std::nullopt;
-    return FrameTask{reader.frames_read(), std::move(*frame)};
+    return ScoreTask{reader.frames_read(), std::move(*frame)};
   };
-  const std::function<std::string(FrameTask&, int)> work = [&](FrameTask& task, int worker) {
+  const std::function<std::string(ScoreTask&, int)> work = [&](ScoreTask& task, int worker) {
     task.input.decode();
     nlohmann::json line = to_json(transform_of(task.input.frame.image, worker));
     line["frame"] = task.number;
@@ -104,7 +104,7 @@ int run_score(const ScoreOptions& o, std::FILE* out) {
   };
   if (threads > 1)
     reader.allow_interrupt();
-  run_in_order<FrameTask, std::string>(threads, 2 * static_cast<std::size_t>(threads), next, work,
+  run_in_order<ScoreTask, std::string>(threads, 2 * static_cast<std::size_t>(threads), next, work,
                                        emit, [&] { reader.interrupt(); });
   progress.finish();
   return kExitSuccess;

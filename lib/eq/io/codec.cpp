@@ -8,7 +8,7 @@
 namespace eq::io {
 namespace {
 
-bool is_space(unsigned char c) {
+bool is_magic_space(unsigned char c) {
   return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
 }
 
@@ -88,7 +88,7 @@ Format sniff_format(ByteSpan b) {
   if (b.size() >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff) {
     return Format::jpeg;
   }
-  if (b.size() >= 3 && b[0] == 'P' && is_space(b[2])) {
+  if (b.size() >= 3 && b[0] == 'P' && is_magic_space(b[2])) {
     if (b[1] >= '1' && b[1] <= '6') {
       return Format::pnm;
     }

@@ -17,7 +17,7 @@ constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1
 // The most a PNG chunk's buffer grows before its bytes have arrived.
 constexpr std::size_t kPngReadPiece = std::size_t(1) << 20;
 
-bool is_space(unsigned char c) {
+bool is_header_space(unsigned char c) {
   return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
 }
 
@@ -60,7 +60,7 @@ void FrameReader::skip_netpbm_whitespace() {
     }
     const unsigned char* data = m_input->data();
     std::size_t n = 0;
-    while (n < m_input->available() && is_space(data[n])) {
+    while (n < m_input->available() && is_header_space(data[n])) {
       ++n;
     }
     m_input->consume(n);

@@ -57,8 +57,8 @@ struct JpegShape {
   J_COLOR_SPACE space = JCS_UNKNOWN;
 };
 
-bool read_header(jpeg_decompress_struct* info, JpegErrors* errors, const unsigned char* data,
-                 std::size_t size, JpegShape* shape) {
+bool read_jpeg_header(jpeg_decompress_struct* info, JpegErrors* errors, const unsigned char* data,
+                      std::size_t size, JpegShape* shape) {
   if (setjmp(errors->jump)) {
     return false;
   }
@@ -72,8 +72,8 @@ bool read_header(jpeg_decompress_struct* info, JpegErrors* errors, const unsigne
   return true;
 }
 
-bool read_pixels(jpeg_decompress_struct* info, JpegErrors* errors, J_COLOR_SPACE space,
-                 unsigned char** rows, std::size_t* trailing_bytes, bool* another_image) {
+bool read_jpeg_pixels(jpeg_decompress_struct* info, JpegErrors* errors, J_COLOR_SPACE space,
+                      unsigned char** rows, std::size_t* trailing_bytes, bool* another_image) {
   if (setjmp(errors->jump)) {
     return false;
   }
@@ -152,7 +152,7 @@ void decode_jpeg(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::
     }
     return Error(what + " is not a valid JPEG: " + errors.message);
   };
-  if (!read_header(&info, &errors, bytes.data(), bytes.size(), &shape)) {
+  if (!read_jpeg_header(&info, &errors, bytes.data(), bytes.size(), &shape)) {
     throw fail();
   }
   check_pixel_limit(shape.width, shape.height, limits, what);
@@ -170,7 +170,7 @@ void decode_jpeg(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::
   std::size_t trailing = 0;
   bool another = false;
   const J_COLOR_SPACE space = cmyk ? JCS_CMYK : gray ? JCS_GRAYSCALE : JCS_RGB;
-  if (!read_pixels(&info, &errors, space, row_pointers.data(), &trailing, &another)) {
+  if (!read_jpeg_pixels(&info, &errors, space, row_pointers.data(), &trailing, &another)) {
     throw fail();
   }
   if (errors.premature_end) {

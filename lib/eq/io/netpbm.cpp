@@ -16,7 +16,7 @@ namespace {
 
 constexpr std::size_t kMaxHeaderBytes = std::size_t(1) << 20;
 
-bool is_space(int c) {
+bool is_netpbm_space(int c) {
   return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
 }
 bool is_digit(int c) {
@@ -60,7 +60,7 @@ class HeaderReader {
       const int c = get();
       if (c == '#') {
         skip_comment();
-      } else if (!is_space(c)) {
+      } else if (!is_netpbm_space(c)) {
         return c;
       }
     }
@@ -87,7 +87,7 @@ class HeaderReader {
   std::string word(const char* field) {
     int c = next_token_start();
     std::string text;
-    for (; !is_space(c) && c != '#'; c = get()) {
+    for (; !is_netpbm_space(c) && c != '#'; c = get()) {
       text += static_cast<char>(c);
       if (text.size() > 64) {
         throw bad(std::string("its ") + field + " is too long");
@@ -114,7 +114,7 @@ class HeaderReader {
   void end_token(int c, const char* field) {
     if (c == '#') {
       skip_comment();
-    } else if (!is_space(c)) {
+    } else if (!is_netpbm_space(c)) {
       throw bad(std::string("unexpected ") + shown(c) + " after its " + field);
     }
   }
@@ -184,11 +184,11 @@ void read_pam_header(HeaderReader<Source>& reader, NetpbmHeader& header) {
 }
 
 template <class Source>
-void read_header(Source& source, NetpbmHeader& header, const std::string& what) {
+void read_netpbm_header(Source& source, NetpbmHeader& header, const std::string& what) {
   HeaderReader<Source> reader(source, what);
   const int p = reader.get();
   const int kind = reader.get();
-  if (p != 'P' || !is_space(reader.get())) {
+  if (p != 'P' || !is_netpbm_space(reader.get())) {
     throw reader.bad("no netpbm magic number");
   }
   header = NetpbmHeader{};
@@ -315,7 +315,7 @@ void read_plain(Source& source, const NetpbmHeader& header, cv::Mat& out, const 
   const bool wide = out.depth() == CV_16U;
   for (std::uint64_t i = 0; i < expected; ++i) {
     int c = source.peek();
-    while (c >= 0 && (is_space(c) || c == '#')) {
+    while (c >= 0 && (is_netpbm_space(c) || c == '#')) {
       source.get();
       if (c == '#') {
         while ((c = source.get()) >= 0 && c != '\n' && c != '\r') {
@@ -387,7 +387,7 @@ std::uint64_t NetpbmHeader::raster_bytes() const {
 template <class Source>
 void read_netpbm(Source& source, cv::Mat& out, NetpbmHeader& header, const Limits& limits,
                  const std::string& what) {
-  read_header(source, header, what);
+  read_netpbm_header(source, header, what);
   check_pixel_limit(static_cast<std::uint64_t>(header.width),
                     static_cast<std::uint64_t>(header.height), limits, what);
   prepare_image(out, header.height, header.width, header.type());

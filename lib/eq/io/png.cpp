@@ -86,7 +86,7 @@ struct PngShape {
   int channels = 0;
 };
 
-bool read_header(png_structp png, png_infop info, PngShape* shape) {
+bool read_png_header(png_structp png, png_infop info, PngShape* shape) {
   if (setjmp(png_jmpbuf(png))) {
     return false;
   }
@@ -121,7 +121,7 @@ bool set_up_transforms(png_structp png, png_infop info, PngShape* shape) {
   return true;
 }
 
-bool read_pixels(png_structp png, png_bytepp rows) {
+bool read_png_pixels(png_structp png, png_bytepp rows) {
   if (setjmp(png_jmpbuf(png))) {
     return false;
   }
@@ -499,7 +499,7 @@ void decode_png(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::s
   context.size = bytes.size();
   ReadGuard guard(&context);
   PngShape shape;
-  if (!read_header(guard.png(), guard.info(), &shape)) {
+  if (!read_png_header(guard.png(), guard.info(), &shape)) {
     fail(context, what);
   }
   check_pixel_limit(shape.width, shape.height, limits, what);
@@ -514,7 +514,7 @@ void decode_png(ByteSpan bytes, cv::Mat& out, const Limits& limits, const std::s
     rows[y] = out.ptr(static_cast<int>(y));
   }
   // A benign warning about the pixel data (see on_warning) is damage too.
-  if (!read_pixels(guard.png(), rows.data()) || context.damaged) {
+  if (!read_png_pixels(guard.png(), rows.data()) || context.damaged) {
     fail(context, what);
   }
 }
