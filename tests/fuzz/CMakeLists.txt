@@ -32,6 +32,9 @@ target_link_libraries(eq_fuzz_lib
 if(EQ_PCH)
   target_precompile_headers(eq_fuzz_lib PRIVATE ${EQ_PCH_HEADERS})
 endif()
+if(EQ_UNITY)
+  set_target_properties(eq_fuzz_lib PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${EQ_UNITY_BATCH})
+endif()
 
 file(GLOB EQ_FUZZ_SOURCES CONFIGURE_DEPENDS fuzz_*.cpp)
 foreach(src ${EQ_FUZZ_SOURCES})

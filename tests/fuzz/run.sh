@@ -2,7 +2,7 @@
 # Builds the libFuzzer targets (clang, ASan + UBSan) and runs each for a while.
 #
 #   tests/fuzz/run.sh [-j JOBS] TARGET... SECONDS     e.g. tests/fuzz/run.sh fuzz_record 60
-#   tests/fuzz/run.sh all SECONDS                     every target, one after the other
+#   tests/fuzz/run.sh all SECONDS                     every target, JOBS at a time
 #
 # Each target starts from its committed seed corpus (tests/fuzz/corpus/TARGET) and the
 # regression inputs (tests/fixtures/regress/TARGET); new inputs it finds go to a scratch corpus
@@ -54,32 +54,55 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
 fi
 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
 
-failed=()
-for target in "${targets[@]}"; do
-  corpus=$build/corpus/$target
-  artifacts=$build/artifacts/$target
+# Runs one target; its summary line (or its log's end on a finding) goes to $build/artifacts/
+# TARGET.result, and the file TARGET.failed marks a finding.
+fuzz_one() {
+  local target=$1
+  local corpus=$build/corpus/$target artifacts=$build/artifacts/$target
   mkdir -p "$corpus" "$artifacts"
-  seeds=("$src/tests/fuzz/corpus/$target")
+  rm -f "$build/artifacts/$target.failed"
+  local seeds=("$src/tests/fuzz/corpus/$target")
   if [ -d "$src/tests/fixtures/regress/$target" ]; then
     seeds+=("$src/tests/fixtures/regress/$target")
   fi
-  dict=()
+  local dict=()
   case $target in
     fuzz_record | fuzz_action_schema | fuzz_json_lines) dict=(-dict="$src/tests/fuzz/json.dict") ;;
     fuzz_frame_reader | fuzz_decode_image) dict=(-dict="$src/tests/fuzz/image.dict") ;;
   esac
-  echo "run.sh: $target for $seconds s"
   if ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
     "$build/tests/fuzz/$target" "$corpus" "${seeds[@]}" "${dict[@]}" \
     -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -artifact_prefix="$artifacts/" -print_final_stats=1 >"$build/artifacts/$target.log" 2>&1; then
-    grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb)|^#[0-9]+ *DONE" \
-      "$build/artifacts/$target.log" | tr '\n' ' ' || true
-    echo
+    { grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb)|^#[0-9]+ *DONE" \
+      "$build/artifacts/$target.log" | tr '\n' ' ' || true; echo; } >"$build/artifacts/$target.result"
   else
-    echo "run.sh: $target FAILED; the log's end (all of it in $build/artifacts/$target.log):" >&2
-    tail -n 40 "$build/artifacts/$target.log" >&2
+    { echo "run.sh: $target FAILED; the log's end (all of it in $build/artifacts/$target.log):"
+      tail -n 40 "$build/artifacts/$target.log"; } >"$build/artifacts/$target.result"
+    touch "$build/artifacts/$target.failed"
+  fi
+}
+
+# JOBS targets at a time (each libFuzzer process is one thread); results in the targets' order.
+mkdir -p "$build/artifacts"
+running=0
+for target in "${targets[@]}"; do
+  echo "run.sh: $target for $seconds s"
+  fuzz_one "$target" &
+  running=$((running + 1))
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+done
+wait
+failed=()
+for target in "${targets[@]}"; do
+  if [ -f "$build/artifacts/$target.failed" ]; then
+    cat "$build/artifacts/$target.result" >&2
     failed+=("$target")
+  else
+    echo "$target: $(cat "$build/artifacts/$target.result")"
   fi
 done
 if [ ${#failed[@]} -ne 0 ]; then
