@@ -52,7 +52,7 @@ endif()
 set(EQ_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/eq-tools")
 
 file(GLOB_RECURSE EQ_LIB_SOURCES CONFIGURE_DEPENDS lib/eq/*.cpp)
-list(FILTER EQ_LIB_SOURCES EXCLUDE REGEX "/plugin/")
+list(FILTER EQ_LIB_SOURCES EXCLUDE REGEX "/(plugin|dataset)/")
 add_library(eqlib STATIC ${EQ_LIB_SOURCES})
 target_include_directories(eqlib PUBLIC lib)
 target_compile_definitions(eqlib PRIVATE
@@ -115,6 +115,7 @@ endif()
 # dnn). eq-check alone links imgproc, for the text and marks of its contact sheets: it is an
 # audit, run once over many frames, not a stage of a per-frame pipeline.
 file(GLOB EQ_TOOL_SOURCES CONFIGURE_DEPENDS tools/eq-*.cpp)
+list(FILTER EQ_TOOL_SOURCES EXCLUDE REGEX "/eq-dataset\\.cpp$")  # built below
 foreach(src ${EQ_TOOL_SOURCES})
   get_filename_component(tool ${src} NAME_WE)
   add_executable(${tool} ${src})
@@ -128,6 +129,67 @@ foreach(src ${EQ_TOOL_SOURCES})
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   list(APPEND EQ_TOOLS ${tool})
 endforeach()
+# eq-dataset (lib/eq/dataset/, eq-dataset(1)): datasets in their own formats. The format-free
+# part (TFRecord framing, CRC-32C, the step canonicalizer, the file loop) is the static library
+# eq_dataset, which the unit tests link too. Each format's third-party library is linked into
+# eq-dataset alone, never into eqlib: protobuf for rlds (the tf.train.Example schema files of
+# lib/eq/dataset/proto/, compiled by protoc at build time), libhdf5's C API for hdf5, each in
+# one translation unit (rlds.cpp, hdf5.cpp). A format whose library is missing
+# is left out of the build (eq-dataset --list-formats), and its tests exit 77.
+file(GLOB EQ_DATASET_SOURCES CONFIGURE_DEPENDS lib/eq/dataset/*.cpp)
+list(FILTER EQ_DATASET_SOURCES EXCLUDE REGEX "/(rlds|hdf5)\\.cpp$")
+add_library(eq_dataset STATIC ${EQ_DATASET_SOURCES})
+target_link_libraries(eq_dataset PUBLIC eqlib PRIVATE eq_warnings)
+add_executable(eq-dataset tools/eq-dataset.cpp)
+target_link_libraries(eq-dataset PRIVATE eq_dataset eq_warnings)
+find_package(Protobuf 3 QUIET)
+if(Protobuf_FOUND AND Protobuf_PROTOC_EXECUTABLE)
+  # protoc writes build/proto/tensorflow/core/example/*.pb.{h,cc}; the generated code is
+  # compiled without our warnings and included as a system header.
+  set(EQ_PROTO_IN ${CMAKE_SOURCE_DIR}/lib/eq/dataset/proto)
+  set(EQ_PROTO_OUT ${CMAKE_BINARY_DIR}/proto)
+  set(EQ_PROTOS ${EQ_PROTO_IN}/tensorflow/core/example/feature.proto
+                ${EQ_PROTO_IN}/tensorflow/core/example/example.proto)
+  set(EQ_PROTO_SOURCES ${EQ_PROTO_OUT}/tensorflow/core/example/feature.pb.cc
+                       ${EQ_PROTO_OUT}/tensorflow/core/example/example.pb.cc)
+  add_custom_command(
+    OUTPUT ${EQ_PROTO_SOURCES} ${EQ_PROTO_OUT}/tensorflow/core/example/feature.pb.h
+           ${EQ_PROTO_OUT}/tensorflow/core/example/example.pb.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${EQ_PROTO_OUT}
+    COMMAND ${Protobuf_PROTOC_EXECUTABLE} --cpp_out=${EQ_PROTO_OUT} -I ${EQ_PROTO_IN} ${EQ_PROTOS}
+    DEPENDS ${EQ_PROTOS}
+    COMMENT "protoc: the tf.train.Example schema")
+  add_library(eq_dataset_proto STATIC ${EQ_PROTO_SOURCES})
+  target_include_directories(eq_dataset_proto SYSTEM PUBLIC ${EQ_PROTO_OUT})
+  target_link_libraries(eq_dataset_proto PUBLIC protobuf::libprotobuf)
+  target_sources(eq-dataset PRIVATE lib/eq/dataset/rlds.cpp)
+  target_link_libraries(eq-dataset PRIVATE eq_dataset_proto)
+  target_compile_definitions(eq-dataset PRIVATE EQ_DATASET_RLDS)
+  message(STATUS "eq-dataset rlds: built (protobuf ${Protobuf_VERSION})")
+else()
+  message(STATUS "eq-dataset rlds: not built (apt-get install libprotobuf-dev protobuf-compiler)")
+endif()
+# By pkg-config: CMake's FindHDF5 needs the C language, which this project does not enable.
+pkg_check_modules(EQ_HDF5 QUIET IMPORTED_TARGET hdf5-serial)
+if(NOT EQ_HDF5_FOUND)
+  pkg_check_modules(EQ_HDF5 QUIET IMPORTED_TARGET hdf5)
+endif()
+if(EQ_HDF5_FOUND)
+  target_sources(eq-dataset PRIVATE lib/eq/dataset/hdf5.cpp)
+  # Its headers are system headers here (-isystem), like protobuf's.
+  target_include_directories(eq-dataset SYSTEM PRIVATE ${EQ_HDF5_INCLUDE_DIRS})
+  target_compile_definitions(eq-dataset PRIVATE EQ_DATASET_HDF5)
+  target_link_libraries(eq-dataset PRIVATE PkgConfig::EQ_HDF5)
+  message(STATUS "eq-dataset hdf5: built (libhdf5 ${EQ_HDF5_VERSION})")
+else()
+  message(STATUS "eq-dataset hdf5: not built (apt-get install libhdf5-dev)")
+endif()
+if(EQ_PLUGINS)
+  add_dependencies(eq-dataset ${EQ_PLUGINS})
+endif()
+install(TARGETS eq-dataset RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+list(APPEND EQ_TOOLS eq-dataset)
+
 # `cmake --build build --target tools`: the tools and plug-ins only, no unit tests or bench
 # kernels (what `make demo` builds).
 add_custom_target(tools)

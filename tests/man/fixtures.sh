@@ -21,11 +21,20 @@
 #   top_light.py      $EQ_SOURCE_DIR/examples/scorers/top_light.py (an external scorer program)
 #   pick.schema.json  $EQ_SOURCE_DIR/examples/pick.schema.json, or an equivalent schema
 #                     (/pick pixel_point, /angle planar_angle) when the file is not there yet
+#   step.schema.json  $EQ_SOURCE_DIR/examples/libero_step.schema.json (a LIBERO step action)
+#   rlds/             for eq-dataset.1 only (PAGE given as the second argument), when protoc and
+#                     python3-protobuf are installed: two RLDS shards of a LIBERO-like set,
+#                     libero-train.tfrecord-0000{0,1}-of-00002, with dataset_info.json and
+#                     features.json (tests/cli/rlds_fixture.py)
+#   libero.hdf5       for eq-dataset.1 only, when python3-h5py is installed: a LIBERO-layout file
+#                     of two demos (tests/cli/hdf5_fixture.py)
+#   demo.schema.json  $EQ_SOURCE_DIR/examples/libero_hdf5_step.schema.json
 # Only perl and coreutils are needed; python is used only to find scikit-image's data when it
-# is not at the Debian path.
+# is not at the Debian path, and for the RLDS shards.
 set -euo pipefail
 
-dir=${1:?usage: fixtures.sh DIR}
+dir=${1:?usage: fixtures.sh DIR [PAGE]}
+page=${2:-}
 src=${EQ_SOURCE_DIR:-$(cd "$(dirname "$0")/../.." && pwd)}
 
 die() {
@@ -73,6 +82,23 @@ else
             {"path": "/angle", "type": "planar_angle"}]}
 EOF
 fi
+
+cp "$src/examples/libero_step.schema.json" "$dir/step.schema.json"
+if [ "$page" = eq-dataset.1 ] && command -v protoc >/dev/null &&
+  /usr/bin/python3 -c 'import google.protobuf, numpy, PIL' 2>/dev/null; then
+  mkdir "$dir/.py" "$dir/rlds"
+  protoc --python_out="$dir/.py" -I "$src/lib/eq/dataset/proto" \
+    "$src"/lib/eq/dataset/proto/tensorflow/core/example/{feature,example}.proto
+  /usr/bin/python3 "$src/tests/cli/rlds_fixture.py" make "$dir/.py" "$dir/.rlds"
+  mv "$dir"/.rlds/libero-train.* "$dir"/.rlds/*.json "$dir/rlds/"
+  rm -rf "$dir/.py" "$dir/.rlds"
+fi
+if [ "$page" = eq-dataset.1 ] && /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
+  /usr/bin/python3 "$src/tests/cli/hdf5_fixture.py" make "$dir/.h5"
+  mv "$dir/.h5/plain.hdf5" "$dir/libero.hdf5"
+  rm -rf "$dir/.h5"
+fi
+cp "$src/examples/libero_hdf5_step.schema.json" "$dir/demo.schema.json"
 
 # Two PAM frames with a Gaussian blob each, and a height map of photo.png's size.
 perl - "$dir" <<'EOF'

@@ -15,7 +15,7 @@
 # The commands run in order (later ones may use earlier ones' files) in one fresh temporary
 # folder that holds the fixtures of tests/man/fixtures.sh:
 #   photo.png camera.png coins.png height.pfm a.pam b.pam scene.png pick_policy.py stream_policy.py
-#   pick.schema.json
+#   pick.schema.json step.schema.json demo.schema.json, and rlds/ and libero.hdf5 for eq-dataset.1
 # each as `bash -e -o pipefail -c COMMAND`, stdin from /dev/null, at most 300 s.
 #
 # With EQ_EXAMPLES_VERBOSE=1, each command and its output are printed (to compare the output
@@ -39,7 +39,7 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/eq-man-examples.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 mkdir "$tmp/work" "$tmp/cmds"
 
-bash "$here/fixtures.sh" "$tmp/work" || { echo "run_examples.sh: $name: cannot make the fixtures" >&2; exit 2; }
+bash "$here/fixtures.sh" "$tmp/work" "$name" || { echo "run_examples.sh: $name: cannot make the fixtures" >&2; exit 2; }
 
 # Extract the commands: cmds/N holds command N, cmds/N.status its expected status, cmds/N.line
 # the page line it starts on.

@@ -1,0 +1,45 @@
+#pragma once
+// The options every format of eq-dataset shares (eq-dataset(1)):
+//
+//   -O, --out-dir DIR     write the canonical files under DIR (which must exist), same names
+//   -i, --image KEY       an image feature or dataset, repeatable; the first decides each
+//                         step's transform, the others are turned by it; images not named are
+//                         copied as they are
+//   -s, --schema SCHEMA   action fields of a step brought into the canonical frame (pointers
+//   -f, --field SPEC      into the step document the format describes; as eq-uncanon(1))
+//       --resume          skip files whose outputs (file and records) a previous run finished
+//       --overwrite       replace existing outputs
+//       --fsync           flush each output to disk before renaming it into place
+//       --keep-going      report a bad file, leave it out, carry on, exit 2 at the end
+//   -j, --jobs N          worker threads for the steps of a file (0 = one per core)
+// and the orbit and scorer options of eq(7).
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "eq/tool_options.hpp"
+
+namespace eq::dataset {
+
+struct DatasetOptions {
+  OrbitOptions orbit;
+  ScorerOptions scoring;
+  std::string out_dir;
+  std::vector<std::string> images;
+  std::string schema;
+  std::vector<std::string> fields;
+  bool resume = false;
+  bool overwrite = false;
+  bool fsync = false;
+  bool keep_going = false;
+  int jobs = 1;
+  std::vector<std::string> inputs;
+
+  // Adds the options above and the positional FILE... (described by `inputs_help`) to `app`.
+  void add_to(CLI::App& app, const std::string& inputs_help);
+  // Throws eq::UsageError for a missing -O or --image, or a bad -j; call after parsing.
+  void validate() const;
+};
+
+}  // namespace eq::dataset

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# eq-dataset hdf5: LIBERO-layout HDF5 files, contiguous and chunked + gzip, canonicalized file
+# by file. Every check of the outputs is h5py's and numpy's (hdf5_fixture.py); the mapping back
+# is eq-uncanon's, compared with the original actions.
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+tool="$EQ_BIN/eq-dataset"
+py=/usr/bin/python3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+"$tool" --list-formats 2>/dev/null | grep -qx hdf5 || {
+  echo "eq-dataset was built without hdf5 (libhdf5-dev)" >&2; exit 77; }
+"$py" -c 'import h5py, numpy' 2>/dev/null || {
+  echo "python3-h5py or python3-numpy is not installed" >&2; exit 77; }
+
+check() {  # NAME EXPECTED GOT
+  if [ "$2" != "$3" ]; then
+    printf 'FAIL %s\n  expected: %s\n  got:      %s\n' "$1" "$2" "$3"
+    fail=1
+  fi
+}
+schema='{"calibration": {"pixel_to_world": [[1, 0, 0], [0, -1, 0]]}, "fields": [
+  {"path": "/actions", "type": "world_vector", "slice": [0, 3]},
+  {"path": "/actions", "type": "axis_angle", "motion": "base_delta", "slice": [3, 6]},
+  {"path": "/actions", "type": "invariant", "slice": [6, 7]}]}'
+args=(hdf5 -g C4 -i obs/agentview_rgb -i obs/eye_in_hand_rgb -s "$schema")
+"$py" "$here/hdf5_fixture.py" make "$tmp/in" || exit 1
+
+# Both layouts: untouched datasets and attributes equal, chunking and compression kept, images
+# turned by each step's element, records in the file; mapped back within 1e-9.
+mkdir "$tmp/out"
+"$tool" "${args[@]}" -O "$tmp/out" "$tmp/in/plain.hdf5" "$tmp/in/packed.hdf5" 2>"$tmp/err"
+check "status" 0 $?
+check "stderr" "" "$(cat "$tmp/err")"
+for f in plain packed; do
+  "$py" "$here/hdf5_fixture.py" check "$tmp/in/$f.hdf5" "$tmp/out/$f.hdf5" || fail=1
+  check "$f: records beside" 7 "$(wc -l <"$tmp/out/$f.hdf5.eq.jsonl")"
+  "$EQ_BIN/eq-uncanon" -t "$tmp/out/$f.hdf5.eq.jsonl" -s "$schema" \
+    "$tmp/out/$f.hdf5.actions.jsonl" >"$tmp/back.jsonl" || fail=1
+  "$py" "$here/hdf5_fixture.py" roundtrip "$tmp/in/$f.hdf5" "$tmp/back.jsonl" || fail=1
+done
+
+# Invariance: the quarter-turned copy has the same canonical images and actions, exactly.
+mkdir "$tmp/turned"
+"$tool" "${args[@]}" -j 2 -O "$tmp/turned" "$tmp/in/turned/plain.hdf5" "$tmp/in/turned/packed.hdf5" ||
+  fail=1
+for f in plain packed; do
+  "$py" "$here/hdf5_fixture.py" same "$tmp/out/$f.hdf5" "$tmp/turned/$f.hdf5" || fail=1
+done
+
+# --resume keeps a finished file; without it an existing output is refused.
+touch -d 2000-01-01 "$tmp/out/plain.hdf5"
+"$tool" "${args[@]}" --resume -O "$tmp/out" "$tmp/in/plain.hdf5" || fail=1
+check "resume: kept" 2000 "$(date -r "$tmp/out/plain.hdf5" +%Y)"
+"$tool" "${args[@]}" -O "$tmp/out" "$tmp/in/plain.hdf5" 2>/dev/null
+check "existing output: status" 2 $?
+
+# Bad files: exit 2, one line naming the file and the place, no output file.
+bad() {  # NAME FILE TEXT [ARGS...]
+  local name=$1 file=$2 text=$3
+  shift 3
+  rm -rf "$tmp/o" && mkdir "$tmp/o"
+  "$tool" "${args[@]}" "$@" -O "$tmp/o" "$file" >"$tmp/stdout" 2>"$tmp/err"
+  check "$name: status" 2 $?
+  check "$name: stderr lines" 1 "$(wc -l <"$tmp/err")"
+  case "$(cat "$tmp/err")" in
+    "eq-dataset: "*"$text"*) ;;
+    *) echo "FAIL $name: stderr: $(cat "$tmp/err")"; fail=1 ;;
+  esac
+  check "$name: no output" "" "$(ls "$tmp/o")"
+}
+bad "cut file" "$tmp/in/bad/cut.hdf5" "cannot open '$tmp/in/bad/cut.hdf5' as an HDF5 file"
+bad "wrong shape" "$tmp/in/bad/shape.hdf5" \
+  "data/demo_1/obs/eye_in_hand_rgb is 3 x 24 x 24 of other than 8-bit samples"
+bad "short list" "$tmp/in/bad/short.hdf5" \
+  "data/demo_1/obs/eye_in_hand_rgb has 2 images, not one per step (3)"
+bad "missing key" "$tmp/in/plain.hdf5" "data/demo_0 has no dataset 'obs/depth'" -i obs/depth
+bad "canonical input" "$tmp/out/packed.hdf5" "data/demo_0 already has eq_transforms"
+
+[ "$fail" -eq 0 ] && echo "dataset_hdf5: all checks passed"
+exit "$fail"
