@@ -67,6 +67,11 @@ done
 check "existing output: status" 2 $?
 grep -q "exists already" "$tmp/err" || { echo "FAIL existing output: $(cat "$tmp/err")"; fail=1; }
 
+# -O the shards' own folder: refused before anything is written.
+"$tool" "${args[@]}" --overwrite -O "$tmp/in" "${in[0]}" 2>"$tmp/err"
+check "output over input: status" 2 $?
+grep -q "would replace it" "$tmp/err" || { echo "FAIL output over input: $(cat "$tmp/err")"; fail=1; }
+
 # --resume: finished shards are kept as they are; a shard without its records is redone.
 touch -d '2000-01-01' "$tmp/out/${shards[0]}" "$tmp/out/${shards[1]}"
 rm "$tmp/out/${shards[1]}.eq.jsonl"

@@ -33,6 +33,8 @@ int run_files(const DatasetOptions& options, const FileWork& work) {
   for (const auto& input : options.inputs) {
     const std::string output = (fs::path(options.out_dir) / fs::path(input).filename()).string();
     const std::string records = records_path(output);
+    if (fs::exists(output, ec) && fs::equivalent(input, output, ec))
+      throw UsageError("the output of " + quote(input) + " would replace it: pick another -O");
     if (options.resume && fs::is_regular_file(output, ec) && fs::is_regular_file(records, ec))
       continue;
     if (!options.overwrite && !options.resume) {

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "eq/batch/ordered_pool.hpp"
@@ -128,12 +129,15 @@ class RldsShard {
       }
       for (const auto& [key, feature] : sorted) {
         const int count = feature->float_list().value_size();
-        if (steps == 0 || count % steps != 0) {
+        if (steps == 0 ? count != 0 : count % steps != 0) {
           throw Error(where + " feature " + quote(key) + " has " + std::to_string(count) +
                       " values, not a multiple of the " + std::to_string(steps) + " steps");
         }
-        floats.push_back({key, rlds_split_path(key.substr(6)),
-                          static_cast<std::size_t>(count / steps), feature->mutable_float_list()});
+        if (steps == 0)
+          continue;
+        const std::string rest = key.substr(std::string_view(kRldsStepPrefix).size());
+        floats.push_back({key, rlds_split_path(rest), static_cast<std::size_t>(count / steps),
+                          feature->mutable_float_list()});
       }
     }
 
