@@ -52,7 +52,7 @@ endif()
 set(EQ_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/eq-tools")
 
 file(GLOB_RECURSE EQ_LIB_SOURCES CONFIGURE_DEPENDS lib/eq/*.cpp)
-list(FILTER EQ_LIB_SOURCES EXCLUDE REGEX "/plugin/")
+list(FILTER EQ_LIB_SOURCES EXCLUDE REGEX "/(plugin|serve)/")
 add_library(eqlib STATIC ${EQ_LIB_SOURCES})
 target_include_directories(eqlib PUBLIC lib)
 target_compile_definitions(eqlib PRIVATE
@@ -115,6 +115,7 @@ endif()
 # dnn). eq-check alone links imgproc, for the text and marks of its contact sheets: it is an
 # audit, run once over many frames, not a stage of a per-frame pipeline.
 file(GLOB EQ_TOOL_SOURCES CONFIGURE_DEPENDS tools/eq-*.cpp)
+list(FILTER EQ_TOOL_SOURCES EXCLUDE REGEX "/eq-serve\\.cpp$")
 foreach(src ${EQ_TOOL_SOURCES})
   get_filename_component(tool ${src} NAME_WE)
   add_executable(${tool} ${src})
@@ -128,6 +129,48 @@ foreach(src ${EQ_TOOL_SOURCES})
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   list(APPEND EQ_TOOLS ${tool})
 endforeach()
+# eq-serve, the policy-server proxy: lib/eq/serve/ compiled into its own library that only
+# eq-serve links, so the HTTP, websocket and msgpack libraries reach no other tool. Optional:
+# without Debian's libcpp-httplib-dev, libssl-dev (base64), libwebsocketpp-dev, libasio-dev and
+# libmsgpack-cxx-dev it is not built and its tests exit 77. websocket_relay.cpp, the one
+# translation unit with websocketpp and asio, is C++17: websocketpp 0.8 does not compile as C++20.
+set(EQ_SERVE AUTO CACHE STRING "Build eq-serve: AUTO (when its libraries are found), ON or OFF")
+if(NOT EQ_SERVE STREQUAL "OFF")
+  pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
+  find_package(OpenSSL QUIET COMPONENTS Crypto)
+  find_package(msgpack QUIET CONFIG)
+  find_path(EQ_WEBSOCKETPP_INCLUDE websocketpp/server.hpp)
+  find_path(EQ_ASIO_INCLUDE asio.hpp)
+  if(HTTPLIB_FOUND AND OpenSSL_FOUND AND TARGET msgpackc-cxx AND EQ_WEBSOCKETPP_INCLUDE
+     AND EQ_ASIO_INCLUDE)
+    add_library(eqserve_ws STATIC lib/eq/serve/websocket_relay.cpp)
+    set_target_properties(eqserve_ws PROPERTIES CXX_STANDARD 17)
+    target_include_directories(eqserve_ws PRIVATE lib)
+    target_include_directories(eqserve_ws SYSTEM PRIVATE ${EQ_WEBSOCKETPP_INCLUDE} ${EQ_ASIO_INCLUDE})
+    target_compile_definitions(eqserve_ws PRIVATE ASIO_STANDALONE _WEBSOCKETPP_CPP11_STL_)
+    target_link_libraries(eqserve_ws PRIVATE eq_warnings Threads::Threads)
+    file(GLOB EQ_SERVE_SOURCES CONFIGURE_DEPENDS lib/eq/serve/*.cpp)
+    list(FILTER EQ_SERVE_SOURCES EXCLUDE REGEX "/websocket_relay\\.cpp$")
+    add_library(eqserve STATIC ${EQ_SERVE_SOURCES})
+    target_link_libraries(eqserve PUBLIC eqlib eqserve_ws PRIVATE eq_warnings PkgConfig::HTTPLIB
+                          OpenSSL::Crypto msgpackc-cxx Threads::Threads)
+    add_executable(eq-serve tools/eq-serve.cpp)
+    target_link_libraries(eq-serve PRIVATE eqserve eq_warnings)
+    if(EQ_PLUGINS)
+      add_dependencies(eq-serve ${EQ_PLUGINS})
+    endif()
+    install(TARGETS eq-serve RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    list(APPEND EQ_TOOLS eq-serve)
+    message(STATUS "eq-serve: built (cpp-httplib ${HTTPLIB_VERSION}, websocketpp, msgpack-cxx)")
+  elseif(EQ_SERVE STREQUAL "ON")
+    message(FATAL_ERROR "EQ_SERVE=ON but a library is missing (install libcpp-httplib-dev "
+                        "libssl-dev libwebsocketpp-dev libasio-dev libmsgpack-cxx-dev)")
+  else()
+    message(STATUS "eq-serve: not built (apt-get install libcpp-httplib-dev libssl-dev "
+                   "libwebsocketpp-dev libasio-dev libmsgpack-cxx-dev)")
+  endif()
+endif()
+
 # `cmake --build build --target tools`: the tools and plug-ins only, no unit tests or bench
 # kernels (what `make demo` builds).
 add_custom_target(tools)

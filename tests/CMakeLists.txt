@@ -20,6 +20,15 @@ if(EQ_PLUGINS)
 endif()
 gtest_discover_tests(eq_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
+# eq-serve's codecs (lib/eq/serve/), only when eq-serve is built: a binary of their own, as
+# eqserve is linked by nothing else.
+if(TARGET eqserve)
+  file(GLOB EQ_SERVE_UNIT_SOURCES CONFIGURE_DEPENDS unit/serve/*_test.cpp)
+  add_executable(eq_serve_unit_tests ${EQ_SERVE_UNIT_SOURCES})
+  target_link_libraries(eq_serve_unit_tests PRIVATE eqserve eq_warnings GTest::gtest_main)
+  gtest_discover_tests(eq_serve_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endif()
+
 set(EQ_TOOL_ENV
   "EQ_BIN=${CMAKE_BINARY_DIR}"
   "EQ_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
@@ -37,9 +46,14 @@ file(GLOB EQ_MAN_PAGES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/man/*.[17])
 foreach(page ${EQ_MAN_PAGES})
   get_filename_component(name ${page} NAME)
   add_test(NAME man.lint.${name} COMMAND sh ${CMAKE_SOURCE_DIR}/tests/man/lint.sh ${page})
-  add_test(NAME man.examples.${name} COMMAND bash ${CMAKE_SOURCE_DIR}/tests/man/run_examples.sh ${page})
+  if(name STREQUAL "eq-serve.1" AND NOT TARGET eq-serve)
+    # eq-serve is optional (CMakeLists.txt): without it its examples are skipped, not failed.
+    add_test(NAME man.examples.${name} COMMAND sh -c "echo 'eq-serve was not built: skipped'; exit 77")
+  else()
+    add_test(NAME man.examples.${name} COMMAND bash ${CMAKE_SOURCE_DIR}/tests/man/run_examples.sh ${page})
+  endif()
   set_tests_properties(man.lint.${name} man.examples.${name}
-    PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS man TIMEOUT 300)
+    PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS man TIMEOUT 300 SKIP_RETURN_CODE 77)
 endforeach()
 
 file(GLOB EQ_EXAMPLE_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.sh)

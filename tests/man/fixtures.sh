@@ -19,6 +19,10 @@
 #   driver.py         $EQ_SOURCE_DIR/examples/closedloop/driver.py (a closed-loop environment
 #                     that sends one frame, waits for the action, and sends the next)
 #   top_light.py      $EQ_SOURCE_DIR/examples/scorers/top_light.py (an external scorer program)
+#   standin_http.py   $EQ_SOURCE_DIR/tests/cli/serve/standin_http.py (a stand-in OpenVLA /
+#                     OpenVLA-OFT policy server: standin_http.py PROTOCOL PORTFILE)
+#   client_http.py    $EQ_SOURCE_DIR/tests/cli/serve/client_http.py (a client of those servers);
+#                     both symbolic links
 #   pick.schema.json  $EQ_SOURCE_DIR/examples/pick.schema.json, or an equivalent schema
 #                     (/pick pixel_point, /angle planar_angle) when the file is not there yet
 # Only perl and coreutils are needed; python is used only to find scikit-image's data when it
@@ -61,6 +65,10 @@ fi
 if [ -r "$src/examples/closedloop/policy.py" ]; then
   ln -s "$src/examples/closedloop/policy.py" "$dir/stream_policy.py"
   ln -s "$src/examples/closedloop/driver.py" "$dir/driver.py"
+fi
+if [ -r "$src/tests/cli/serve/standin_http.py" ]; then
+  ln -s "$src/tests/cli/serve/standin_http.py" "$dir/standin_http.py"
+  ln -s "$src/tests/cli/serve/client_http.py" "$dir/client_http.py"
 fi
 if [ -r "$src/examples/scorers/top_light.py" ]; then
   cp "$src/examples/scorers/top_light.py" "$dir/top_light.py"

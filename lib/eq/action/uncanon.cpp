@@ -26,6 +26,29 @@ void write_line(const Json& action, std::FILE* out) {
   }
 }
 
+cv::Mat read_heightmap(const std::string& path) {
+  if (path.empty()) {
+    return {};
+  }
+  io::Frame frame = io::read_image_file(path);
+  if (frame.image.channels() != 1) {
+    throw Error("the heightmap " + quote(path) + " must have 1 channel, not " +
+                std::to_string(frame.image.channels()));
+  }
+  return frame.image;
+}
+
+// "/actions/0/1 = 1.0234, /actions/2/0 = -1.1"
+std::string out_of_bounds_text(const std::vector<OutOfBounds>& list) {
+  std::string text;
+  for (const auto& o : list) {
+    text += (text.empty() ? "" : ", ") + o.path + " = " + show(Json(o.value));
+  }
+  return text;
+}
+
+}  // namespace
+
 Schema read_schema(const UncanonOptions& options) {
   Schema schema;
   std::string needs;
@@ -65,29 +88,6 @@ Schema read_schema(const UncanonOptions& options) {
   }
   return schema;
 }
-
-cv::Mat read_heightmap(const std::string& path) {
-  if (path.empty()) {
-    return {};
-  }
-  io::Frame frame = io::read_image_file(path);
-  if (frame.image.channels() != 1) {
-    throw Error("the heightmap " + quote(path) + " must have 1 channel, not " +
-                std::to_string(frame.image.channels()));
-  }
-  return frame.image;
-}
-
-// "/actions/0/1 = 1.0234, /actions/2/0 = -1.1"
-std::string out_of_bounds_text(const std::vector<OutOfBounds>& list) {
-  std::string text;
-  for (const auto& o : list) {
-    text += (text.empty() ? "" : ", ") + o.path + " = " + show(Json(o.value));
-  }
-  return text;
-}
-
-}  // namespace
 
 void WorldOptions::add_to(CLI::App& app) {
   app.add_option("--preset", preset,

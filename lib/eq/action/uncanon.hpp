@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "eq/action/schema.hpp"
+
 namespace eq::action {
 
 // The options of the world-frame and preset layer, added to eq-uncanon by add_to().
@@ -42,6 +44,12 @@ struct UncanonOptions {
   std::string input = "-";          // ACTION: a file, "-" = stdin
   WorldOptions world;
 };
+
+// The schema the options give: the preset's, the schema file's and the -f shorthands', in that
+// order, with the bounds set from --bounds. Throws eq::UsageError when it has no field, when its
+// world fields lack a calibration or its normalisation its bounds, or for bounds nobody asked
+// for; eq::Error for a bad schema or bounds file. (eq-uncanon and eq-serve read it alike.)
+Schema read_schema(const UncanonOptions& options);
 
 // Throws eq::UsageError for options that cannot work together (no fields; transform and
 // actions both on stdin; bounds nobody asked for) and eq::Error for bad input; lines already

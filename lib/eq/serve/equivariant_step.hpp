@@ -1,0 +1,68 @@
+#pragma once
+// The equivariant wrapping of one policy step, independent of any protocol: canonicalize the
+// camera image, turn further images the same way, and map the server's canonical-frame action
+// back to the observation's frame.
+//
+// Canonicalizer owns the scorer, which is not thread-safe (a network keeps buffers): canonicalize()
+// holds a lock for the scoring, so steps of concurrent requests are canonicalized one at a time
+// (the moments scorer takes about 0.1 ms for 224 x 224); everything else of a step runs in
+// parallel. The record is eq-canon's (record.hpp): the audit (eq-check runs) re-canonicalizes the
+// logged observation with the same options and must find the same record.
+//
+// ActionMapper is eq-uncanon's schema (action/uncanon.hpp read_schema: a preset, a schema file, -f
+// shorthands, bounds) applied through the record's from_canonical (action/calibration.hpp
+// frame_map_for); it is immutable after construction and safe to share between threads.
+
+#include <memory>
+#include <mutex>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "eq/action/json.hpp"
+#include "eq/action/schema.hpp"
+#include "eq/orbit.hpp"
+#include "eq/record.hpp"
+#include "eq/score/scorer.hpp"
+
+namespace eq::serve {
+
+struct CanonicalView {
+  TransformRecord record;
+  cv::Mat image;  // element record.element of the orbit: the canonical image
+};
+
+class Canonicalizer {
+ public:
+  Canonicalizer(const OrbitSpec& spec, std::unique_ptr<Scorer> scorer, double tie_tolerance);
+
+  // Throws eq::Error for an image the library cannot act on or a scorer failure.
+  CanonicalView canonicalize(const cv::Mat& image);
+  // `image` (another camera) turned by the element of `record`, on its own canvas, with the
+  // record's shift: exactly as the first image was turned when it has the first image's size.
+  cv::Mat turn_like(const cv::Mat& image, const TransformRecord& record) const;
+  const OrbitSpec& spec() const { return m_spec; }
+  std::string scorer_name() const { return m_scorer->name(); }
+
+ private:
+  TransformRecord canonicalize_orbit(const Orbit& orbit, const std::vector<double>& scores) const;
+
+  OrbitSpec m_spec;
+  std::unique_ptr<Scorer> m_scorer;
+  double m_tie_tolerance;
+  std::mutex m_mutex;
+};
+
+class ActionMapper {
+ public:
+  explicit ActionMapper(action::Schema schema) : m_schema(std::move(schema)) {}
+
+  // The canonical-frame action mapped into the frame of the record's input. Throws eq::Error
+  // naming the field when the action does not fit the schema.
+  action::Json to_observation(const action::Json& canonical, const TransformRecord& record) const;
+  const action::Schema& schema() const { return m_schema; }
+
+ private:
+  action::Schema m_schema;
+};
+
+}  // namespace eq::serve

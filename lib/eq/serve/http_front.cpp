@@ -1,0 +1,184 @@
+#include "eq/serve/http_front.hpp"
+
+#include <httplib.h>
+
+#include <atomic>
+#include <cmath>
+#include <sstream>
+
+#include "eq/cli.hpp"
+#include "eq/error.hpp"
+
+namespace eq::serve {
+namespace {
+
+using OJson = nlohmann::ordered_json;
+
+void http_set_timeout(double seconds, time_t& sec, time_t& usec) {
+  sec = static_cast<time_t>(std::floor(seconds));
+  usec = static_cast<time_t>(std::lround((seconds - std::floor(seconds)) * 1e6));
+}
+
+// "0.5", "30": seconds as the user wrote them.
+std::string http_seconds(double seconds) {
+  std::ostringstream text;
+  text << seconds;
+  return text.str();
+}
+
+std::string http_client_name(const httplib::Request& req) {
+  return req.remote_addr + ":" + std::to_string(req.remote_port);
+}
+
+std::string http_upstream_failure(const httplib::Result& result, const std::string& upstream,
+                                  double timeout) {
+  switch (result.error()) {
+    case httplib::Error::Connection:
+      return "cannot connect to the server " + upstream;
+    case httplib::Error::ConnectionTimeout:
+      return "the server " + upstream + " did not accept the connection within " +
+             http_seconds(timeout) + " s";
+    case httplib::Error::Read:
+      return "the server " + upstream + " did not answer within " + http_seconds(timeout) +
+             " s, or closed the connection";
+    case httplib::Error::Write:
+      return "sending the request to the server " + upstream + " failed";
+    default:
+      return "the request to the server " + upstream +
+             " failed: " + httplib::to_string(result.error());
+  }
+}
+
+}  // namespace
+
+struct HttpFront::Impl {
+  HttpFrontOptions options;
+  const OpenvlaStep& step;
+  StepLog* log;
+  httplib::Server server;
+  std::atomic<bool> stopped{false};
+
+  Impl(HttpFrontOptions o, const OpenvlaStep& s, StepLog* l)
+      : options(std::move(o)), step(s), log(l) {}
+
+  void error_answer(httplib::Response& res, const httplib::Request& req, ProtocolError::Kind kind,
+                    const std::string& message) {
+    warn(req.method + " " + req.path + " from " + http_client_name(req) + ": " + message);
+    if (kind == ProtocolError::Kind::malformed) {
+      res.status = 422;
+      res.set_content(OJson{{"detail", message}}.dump(), "application/json");
+    } else {
+      res.status = 200;
+      res.set_content("\"error\"", "application/json");
+    }
+  }
+
+  void act(const httplib::Request& req, httplib::Response& res) {
+    OpenvlaStep::Prepared prepared;
+    try {
+      prepared = step.prepare(req.body);
+    } catch (const ProtocolError& e) {
+      return error_answer(res, req, e.kind(), e.what());
+    }
+    httplib::Client client(options.upstream);
+    time_t sec = 0;
+    time_t usec = 0;
+    http_set_timeout(options.upstream_timeout, sec, usec);
+    client.set_connection_timeout(sec, usec);
+    client.set_read_timeout(sec, usec);
+    client.set_write_timeout(sec, usec);
+    client.set_keep_alive(false);
+    const httplib::Result result =
+        client.Post(req.path, prepared.upstream_body, "application/json");
+    if (!result) {
+      return error_answer(
+          res, req, ProtocolError::Kind::upstream,
+          http_upstream_failure(result, options.upstream, options.upstream_timeout));
+    }
+    if (result->status != 200) {
+      return error_answer(
+          res, req, ProtocolError::Kind::upstream,
+          "the server " + options.upstream + " answered HTTP " + std::to_string(result->status));
+    }
+    StepEntry entry;
+    std::string body;
+    try {
+      body = step.answer(result->body, prepared, entry);
+    } catch (const ProtocolError& e) {
+      return error_answer(res, req, e.kind(), e.what());
+    }
+    res.status = 200;
+    res.set_content(body, "application/json");
+    if (log) {
+      log->push(std::move(entry));
+    }
+  }
+};
+
+HttpFront::HttpFront(HttpFrontOptions options, const OpenvlaStep& step, StepLog* log)
+    : m_impl(std::make_unique<Impl>(std::move(options), step, log)) {
+  Impl& impl = *m_impl;
+  const int threads = impl.options.threads;
+  impl.server.new_task_queue = [threads] {
+    return new httplib::ThreadPool(static_cast<size_t>(threads));
+  };
+  impl.server.set_payload_max_length(impl.options.max_request_bytes);
+  impl.server.set_keep_alive_timeout(1);
+  impl.server.Post("/act", [&impl](const httplib::Request& req, httplib::Response& res) {
+    try {
+      impl.act(req, res);
+    } catch (const std::exception& e) {
+      impl.error_answer(res, req, ProtocolError::Kind::invalid, e.what());
+    }
+  });
+  impl.server.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
+    res.set_content("OK\n", "text/plain");
+  });
+  impl.server.set_error_handler([&impl](const httplib::Request& req, httplib::Response& res) {
+    if (res.status == 413) {
+      const std::string message = "the request is larger than the limit of " +
+                                  std::to_string(impl.options.max_request_bytes) +
+                                  " bytes (--max-request-bytes)";
+      warn(req.method + " " + req.path + " from " + http_client_name(req) + ": " + message);
+      res.set_content(OJson{{"detail", message}}.dump(), "application/json");
+    } else if (res.body.empty()) {
+      res.set_content(OJson{{"detail", res.status == 404 ? "Not Found" : "error"}}.dump(),
+                      "application/json");
+    }
+  });
+}
+
+HttpFront::~HttpFront() = default;
+
+int HttpFront::bind() {
+  Impl& impl = *m_impl;
+  if (impl.options.port == 0) {
+    const int port = impl.server.bind_to_any_port(impl.options.host);
+    if (port < 0) {
+      throw Error("cannot listen on " + impl.options.host + " (any port)");
+    }
+    return port;
+  }
+  if (!impl.server.bind_to_port(impl.options.host, impl.options.port)) {
+    throw Error("cannot listen on " + impl.options.host + ":" + std::to_string(impl.options.port) +
+                " (in use, or not an address of this host)");
+  }
+  return impl.options.port;
+}
+
+void HttpFront::run() {
+  Impl& impl = *m_impl;
+  if (impl.stopped) {
+    return;
+  }
+  if (!impl.server.listen_after_bind() && !impl.stopped) {
+    throw Error("listening failed");
+  }
+}
+
+void HttpFront::stop() {
+  m_impl->stopped = true;
+  m_impl->server.stop();
+}
+
+}  // namespace eq::serve

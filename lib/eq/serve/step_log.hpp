@@ -1,0 +1,72 @@
+#pragma once
+// The step log: every step the proxy served, in the run-log form `eq-check runs` audits (man
+// eq-check(1), RUN LOGS; check/runs_audit.hpp), written by a thread of its own.
+//
+// Folder layout (DIR is --log DIR, made when missing; a DIR that already holds steps.jsonl is
+// refused, so that two runs never mix):
+//   DIR/steps.jsonl          one JSON line per step, in the order the steps finished:
+//     {"step": N, "observation": "obs/00000N.png", "transform": {...eq-canon's record...},
+//      "canonical_action": ..., "executed_action": ..., "instruction": "..."}
+//     (instruction only when the request had one);
+//   DIR/obs/00000N.png       the camera image as the client sent it (before canonicalization);
+//   DIR/schema.json          the action schema of the run, for eq-check runs -s DIR/schema.json.
+// A step's image is encoded and written (under a temporary name, then renamed) before its line,
+// and each line is flushed as it is written, so a line never names a missing image.
+//
+// push() only moves the step into a queue (a lock and a notify: microseconds); the PNG encoding
+// and the writes happen on the writer thread. close() (also the destructor) writes every queued
+// step, then stops the thread: nothing pushed before it is lost. A write failure is reported
+// once on stderr and the log stops (the proxy keeps serving); failed() says so.
+
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "eq/action/json.hpp"
+
+namespace eq::serve {
+
+struct StepEntry {
+  cv::Mat observation;  // 8-bit, as the client sent it
+  nlohmann::json transform;
+  action::Json canonical_action;
+  action::Json executed_action;
+  std::optional<std::string> instruction;
+};
+
+class StepLog {
+ public:
+  // Creates DIR, DIR/obs and DIR/schema.json and opens DIR/steps.jsonl; throws eq::Error.
+  StepLog(const std::string& dir, const action::Json& schema);
+  ~StepLog();
+  StepLog(const StepLog&) = delete;
+  StepLog& operator=(const StepLog&) = delete;
+
+  void push(StepEntry entry);
+  // Writes every queued step and joins the writer; idempotent.
+  void close();
+  bool failed() const;
+  long written() const;
+
+ private:
+  void run();
+  void write_step(long step, const StepEntry& entry);
+
+  std::string m_dir;
+  std::FILE* m_lines = nullptr;
+  mutable std::mutex m_mutex;
+  std::condition_variable m_ready;
+  std::deque<StepEntry> m_queue;
+  bool m_closing = false;
+  bool m_failed = false;
+  long m_written = 0;
+  std::thread m_thread;
+};
+
+}  // namespace eq::serve
