@@ -3,6 +3,7 @@
 #include <httplib.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -74,12 +75,15 @@ struct HttpFront::Impl {
   }
 
   void act(const httplib::Request& req, httplib::Response& res) {
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point start = Clock::now();
     OpenvlaStep::Prepared prepared;
     try {
       prepared = step.prepare(req.body);
     } catch (const ProtocolError& e) {
       return error_answer(res, req, e.kind(), e.what());
     }
+    const Clock::duration preparing = Clock::now() - start;
     httplib::Client client(options.upstream);
     time_t sec = 0;
     time_t usec = 0;
@@ -102,11 +106,14 @@ struct HttpFront::Impl {
     }
     StepEntry entry;
     std::string body;
+    const Clock::time_point answering = Clock::now();
     try {
       body = step.answer(result->body, prepared, entry);
     } catch (const ProtocolError& e) {
       return error_answer(res, req, e.kind(), e.what());
     }
+    entry.proxy_ms =
+        std::chrono::duration<double, std::milli>(preparing + (Clock::now() - answering)).count();
     res.status = 200;
     res.set_content(body, "application/json");
     if (log) {

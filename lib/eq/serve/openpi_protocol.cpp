@@ -1,5 +1,7 @@
 #include "eq/serve/openpi_protocol.hpp"
 
+#include <chrono>
+
 #include "eq/serve/msgpack_numpy.hpp"
 
 namespace eq::serve {
@@ -7,6 +9,7 @@ namespace eq::serve {
 using Kind = ProtocolError::Kind;
 
 OpenpiStep::Prepared OpenpiStep::prepare(std::string_view message) const {
+  const auto start = std::chrono::steady_clock::now();
   Prepared prepared;
   std::optional<MsgpackDocument> request;
   try {
@@ -48,11 +51,14 @@ OpenpiStep::Prepared OpenpiStep::prepare(std::string_view message) const {
   }
   prepared.instruction = request->string(m_settings.instruction_key);
   prepared.upstream_message = request->pack_with(replaced);
+  prepared.prepare_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return prepared;
 }
 
 std::string OpenpiStep::answer(std::string_view upstream_message, const Prepared& prepared,
                                StepEntry& entry) const {
+  const auto start = std::chrono::steady_clock::now();
   try {
     const MsgpackDocument answer(upstream_message, m_settings.max_array_bytes);
     if (!answer.is_map()) {
@@ -66,6 +72,9 @@ std::string OpenpiStep::answer(std::string_view upstream_message, const Prepared
     entry.observation = prepared.observation;
     entry.transform = to_json(prepared.canonical.record);
     entry.instruction = prepared.instruction;
+    entry.proxy_ms =
+        prepared.prepare_ms +
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return sent;
   } catch (const ProtocolError&) {
     throw;

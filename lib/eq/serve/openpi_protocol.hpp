@@ -40,6 +40,7 @@ class OpenpiStep {
     CanonicalView canonical;
     cv::Mat observation;
     std::optional<std::string> instruction;
+    double prepare_ms = 0.0;  // prepare()'s own time, for the log's proxy_ms
   };
 
   OpenpiStep(OpenpiSettings settings, Canonicalizer& canonicalizer, const ActionMapper& mapper)

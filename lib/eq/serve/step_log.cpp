@@ -1,6 +1,7 @@
 #include "eq/serve/step_log.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
@@ -128,6 +129,9 @@ void StepLog::write_step(long step, const StepEntry& entry) {
   line["executed_action"] = entry.executed_action;
   if (entry.instruction) {
     line["instruction"] = *entry.instruction;
+  }
+  if (entry.proxy_ms >= 0) {
+    line["proxy_ms"] = std::round(entry.proxy_ms * 1000.0) / 1000.0;
   }
   const std::string text = action::dump_line(line) + "\n";
   if (std::fwrite(text.data(), 1, text.size(), m_lines) != text.size() ||

@@ -6,8 +6,8 @@
 // refused, so that two runs never mix):
 //   DIR/steps.jsonl          one JSON line per step, in the order the steps finished:
 //     {"step": N, "observation": "obs/00000N.png", "transform": {...eq-canon's record...},
-//      "canonical_action": ..., "executed_action": ..., "instruction": "..."}
-//     (instruction only when the request had one);
+//      "canonical_action": ..., "executed_action": ..., "instruction": "...", "proxy_ms": 0.8}
+//     (instruction only when the request had one; proxy_ms: StepEntry);
 //   DIR/obs/00000N.png       the camera image as the client sent it (before canonicalization);
 //   DIR/schema.json          the action schema of the run, for eq-check runs -s DIR/schema.json.
 // A step's image is encoded and written (under a temporary name, then renamed) before its line,
@@ -38,6 +38,10 @@ struct StepEntry {
   action::Json canonical_action;
   action::Json executed_action;
   std::optional<std::string> instruction;
+  // The proxy's own time on the request's path (decoding, canonicalization, encoding, and the
+  // same for the answer; not the server's time nor the sockets'), in ms; logged as "proxy_ms"
+  // when >= 0 (eq-check runs ignores it).
+  double proxy_ms = -1.0;
 };
 
 class StepLog {
