@@ -4,10 +4,10 @@
 // back to the observation's frame.
 //
 // Canonicalizer owns the scorer, which is not thread-safe (a network keeps buffers): canonicalize()
-// holds a lock for the scoring, so steps of concurrent requests are canonicalized one at a time
-// (the moments scorer takes about 0.1 ms for 224 x 224); everything else of a step runs in
-// parallel. The record is eq-canon's (record.hpp): the audit (eq-check runs) re-canonicalizes the
-// logged observation with the same options and must find the same record.
+// holds a lock for the scoring, so steps of concurrent requests are canonicalized one at a time;
+// everything else of a step runs in parallel. The record is eq-canon's (record.hpp): the audit
+// (eq-check runs) re-canonicalizes the logged observation with the same options and must find the
+// same record.
 //
 // ActionMapper is eq-uncanon's schema (action/uncanon.hpp read_schema: a preset, a schema file, -f
 // shorthands, bounds) applied through the record's from_canonical (action/calibration.hpp
