@@ -30,7 +30,7 @@ proxies=0
 
 need_serve() {
   if ! command -v eq-serve >/dev/null; then
-    echo "eq-serve was not built (libcpp-httplib-dev, libssl-dev missing): skipped" >&2
+    echo "eq-serve was not built (libcpp-httplib-dev, libssl-dev, libwebsocketpp-dev, libasio-dev or libmsgpack-cxx-dev missing): skipped" >&2
     exit 77
   fi
   if ! "$python" -c 'import fastapi, uvicorn, requests, numpy' 2>/dev/null; then
