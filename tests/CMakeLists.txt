@@ -15,9 +15,10 @@ if(EQ_PCH)
   target_precompile_headers(eq_unit_tests PRIVATE ${EQ_PCH_HEADERS} <gtest/gtest.h>)
 endif()
 if(EQ_UNITY)
-  # As the library (../CMakeLists.txt): file-local names are specific to their file.
-  set_target_properties(eq_unit_tests PROPERTIES UNITY_BUILD ON
-                                                 UNITY_BUILD_BATCH_SIZE ${EQ_UNITY_BATCH})
+  # As the library (../CMakeLists.txt): file-local names are specific to their file. Batches of
+  # 8, half the library's: with 16 the last of four batches compiled alone on one core for
+  # minutes under ASan, while the other core had nothing left to do.
+  set_target_properties(eq_unit_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 endif()
 target_compile_definitions(eq_unit_tests PRIVATE EQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 if(EQ_PLUGINS)
