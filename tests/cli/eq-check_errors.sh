@@ -60,6 +60,18 @@ trouble bad-policy-format "'jpeg'" eq-check policy -s "$schema" --policy-format 
 trouble unknown-policy-format "'gif'" eq-check policy -s "$schema" --policy-format gif "$scene" -- cat
 trouble zero-timeout "'0'" eq-check policy -s "$schema" --timeout 0 "$scene" -- cat
 trouble bad-angle-tolerance "'-0.5'" eq-check policy -s "$schema" --angle-tolerance -0.5 "$scene" -- cat
+trouble bad-world-tolerance "--world-tolerance must be a number >= 0, not '-0.5'" \
+  eq-check policy --preset pusht --world-tolerance -0.5 "$scene" -- cat
+trouble bad-map-tolerance "--map-tolerance must be a number >= 0, not 'nan'" \
+  eq-check runs -f /m=map --map-tolerance nan "$scene"
+trouble bad-invariant-tolerance "--invariant-tolerance must be a number >= 0, not '-1'" \
+  eq-check policy -s "$schema" --invariant-tolerance -1 "$scene" -- cat
+trouble unknown-preset "unknown preset 'clipor' (did you mean 'cliport'?)" \
+  eq-check policy --preset clipor "$scene" -- cat
+trouble preset-needs-bounds "needs bounds: give --bounds FILE" \
+  eq-check policy --preset openvla-libero "$scene" -- cat
+trouble rlbench-needs-calibration "the rlbench preset needs the pixel-to-world calibration" \
+  eq-check runs --preset rlbench "$scene"
 trouble no-such-policy "'$tmp/nonexistent'" eq-check policy -s "$schema" "$scene" -- "$tmp/nonexistent"
 trouble policy-crash "scene-a.png' as given; its stderr says: model weights missing" \
   eq-check policy --raw -s "$schema" "$scene" -- "$tmp/crash"

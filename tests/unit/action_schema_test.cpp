@@ -62,10 +62,10 @@ TEST(ActionSchema, SlicesPickComponentsOfAFlatArray) {
                                 Json::parse(R"({"a": [3, 4, 0.25, 0]})"));
   ASSERT_EQ(d.size(), 3u);
   EXPECT_EQ(d[0].path, "/a[0:2]");
-  EXPECT_EQ(d[0].unit, "px");
+  EXPECT_EQ(d[0].unit, Unit::pixel);
   EXPECT_DOUBLE_EQ(d[0].distance, 5.0);
   EXPECT_EQ(d[1].path, "/a[2:3]");
-  EXPECT_EQ(d[1].unit, "rad");
+  EXPECT_EQ(d[1].unit, Unit::radian);
   EXPECT_DOUBLE_EQ(d[1].distance, 0.25);
   EXPECT_EQ(d[2].type, "invariant");
   EXPECT_DOUBLE_EQ(d[2].distance, 1.0);

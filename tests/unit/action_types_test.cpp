@@ -205,8 +205,72 @@ TEST(ActionInvariant, PassesThroughAndCompares) {
   EXPECT_EQ(gap("open", "close").distance, 1.0);
   EXPECT_EQ(gap("open", "open").distance, 0.0);
   EXPECT_EQ(gap(1, "1").distance, 1.0);
-  EXPECT_EQ(gap(1, 1).unit, "");
+  EXPECT_EQ(gap(1, 1).unit, Unit::none);
   EXPECT_EQ(gap(1, 1).type, "invariant");
+}
+
+// Each unit of the audit, measured: hand-computed distances, not the types' own arithmetic.
+TEST(ActionUnits, EveryTypeMeasuresInItsUnit) {
+  const auto unit_of = [](const std::string& spec, const Json& value) {
+    const auto d =
+        Schema::from_shorthands({"/v=" + spec}).compare(Json{{"v", value}}, Json{{"v", value}});
+    EXPECT_EQ(d.size(), 1u) << spec;
+    EXPECT_EQ(d[0].distance, 0.0) << spec;
+    return d[0].unit;
+  };
+  EXPECT_EQ(unit_of("pixel_point", Json::array({1, 2})), Unit::pixel);
+  EXPECT_EQ(unit_of("pixel_vector", Json::array({1, 2})), Unit::pixel);
+  EXPECT_EQ(unit_of("planar_angle", 0.5), Unit::radian);
+  EXPECT_EQ(unit_of("planar_angle,units=deg", 30), Unit::degree);
+  EXPECT_EQ(unit_of("world_point", Json::array({1, 2, 3})), Unit::world);
+  EXPECT_EQ(unit_of("world_vector", Json::array({1, 2, 3})), Unit::world);
+  EXPECT_EQ(unit_of("quaternion", Json::array({0, 0, 0, 1})), Unit::radian);
+  EXPECT_EQ(unit_of("map", Json::parse("[[0, 1], [2, 3]]")), Unit::map);
+  EXPECT_EQ(unit_of("invariant", 1), Unit::none);
+  EXPECT_EQ(unit_symbol(Unit::world), "world");
+  EXPECT_EQ(unit_symbol(Unit::none), "");
+}
+
+TEST(ActionUnits, APoseMeasuresPositionAndOrientationApart) {
+  const Schema schema = Schema::from_shorthands({"/p=pose,motion=tool_delta"});
+  // 3-4-5 in position; a quarter turn about z between the orientations (xyzw).
+  const double h = std::sqrt(0.5);
+  const auto d = schema.compare(Json{{"p", {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0}}},
+                                Json{{"p", {3.0, 4.0, 0.0, 0.0, 0.0, h, h}}});
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0].part, "position");
+  EXPECT_EQ(d[0].unit, Unit::world);
+  EXPECT_NEAR(d[0].distance, 5.0, 1e-12);
+  EXPECT_EQ(d[0].label(), "/p (position)");
+  EXPECT_EQ(d[1].part, "orientation");
+  EXPECT_EQ(d[1].unit, Unit::radian);
+  EXPECT_NEAR(d[1].distance, std::numbers::pi / 2, 1e-9);
+}
+
+TEST(ActionUnits, MapsAreComparedRelativeToTheExpectedRangeWithSlackWhenInterpolated) {
+  const Schema schema = Schema::from_shorthands({"/m=map"});
+  const auto gap = [&](const char* found, const char* expected, bool exact) {
+    const auto d = schema.compare(Json{{"m", Json::parse(found)}},
+                                  Json{{"m", Json::parse(expected)}}, Comparison{exact});
+    EXPECT_EQ(d.size(), 1u);
+    return d[0].distance;
+  };
+  // Range 4 (from 0 to 4); the largest difference is 1 at [0][1]: 1/4.
+  EXPECT_DOUBLE_EQ(
+      gap("[[0, 1, 0], [0, 0, 0], [0, 0, 4]]", "[[0, 0, 0], [0, 0, 0], [0, 0, 4]]", true), 0.25);
+  // The peak moved by one pixel: a full range apart exactly, within the slack interpolated.
+  const char* peak = "[[0, 0, 0, 0], [0, 2, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]]";
+  const char* moved = "[[0, 0, 0, 0], [0, 0, 2, 0], [0, 0, 0, 0], [0, 0, 0, 0]]";
+  EXPECT_DOUBLE_EQ(gap(moved, peak, true), 1.0);
+  EXPECT_DOUBLE_EQ(gap(moved, peak, false), 0.0);
+  // Moved by two pixels it is a violation either way: the found peak is 2 above its
+  // neighbourhood's highest value (0) in a map of range 2.
+  const char* far = "[[0, 0, 0, 0], [0, 0, 0, 2], [0, 0, 0, 0], [0, 0, 0, 0]]";
+  EXPECT_DOUBLE_EQ(gap(far, peak, false), 1.0);
+  // A constant expected map has no range: the difference itself.
+  EXPECT_DOUBLE_EQ(gap("[[0.5, 0.5]]", "[[0.25, 0.25]]", true), 0.25);
+  // Channels (hwc) are compared one by one, against the range over all of them.
+  EXPECT_DOUBLE_EQ(gap("[[[0, 1], [0, 4]]]", "[[[0, 0], [0, 4]]]", true), 0.25);
 }
 
 TEST(ActionFieldTypes, RegistryListsEveryType) {

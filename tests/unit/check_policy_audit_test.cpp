@@ -133,7 +133,7 @@ TEST(CheckPolicyAudit, AnInvariantFieldThatChangesIsAViolation) {
   const auto s = action::Schema::from_shorthands({"/gripper=invariant"});
   const auto raw = audit("C4", true, s, left_or_right);
   EXPECT_GT(field(raw, "/gripper").beyond(), 0);
-  EXPECT_EQ(field(raw, "/gripper").unit(), "");
+  EXPECT_EQ(field(raw, "/gripper").unit(), action::Unit::none);
   EXPECT_EQ(field(raw, "/gripper").max_tolerance(), 0.0);
   EXPECT_EQ(audit("C4", false, s, left_or_right).violations(), 0);
 }

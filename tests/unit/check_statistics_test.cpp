@@ -35,7 +35,7 @@ TEST(CheckStatistics, WithinIsInclusiveAndNanNeverPasses) {
 }
 
 TEST(CheckStatistics, SummarisesAField) {
-  FieldStatistics f("/pick", "pixel_point", "px");
+  FieldStatistics f("/pick", "", "pixel_point", action::Unit::pixel);
   EXPECT_EQ(f.count(), 0);
   EXPECT_EQ(f.fraction_within(), 1.0);
   EXPECT_TRUE(std::isnan(f.max()));
@@ -55,11 +55,11 @@ TEST(CheckStatistics, SummarisesAField) {
   EXPECT_EQ(f.worst()->image, "a.png");
   EXPECT_EQ(f.worst()->element, 1);
   EXPECT_EQ(f.path(), "/pick");
-  EXPECT_EQ(f.unit(), "px");
+  EXPECT_EQ(f.unit(), action::Unit::pixel);
 }
 
 TEST(CheckStatistics, KeepsTheRangeOfTolerances) {
-  FieldStatistics f("/pick", "pixel_point", "px");
+  FieldStatistics f("/pick", "", "pixel_point", action::Unit::pixel);
   f.add(0.5, 1e-6, {"exact.png", 1});
   f.add(0.5, 1.0, {"turned.png", 1});
   EXPECT_EQ(f.min_tolerance(), 1e-6);
@@ -68,7 +68,7 @@ TEST(CheckStatistics, KeepsTheRangeOfTolerances) {
 }
 
 TEST(CheckStatistics, ANanDistanceIsTheWorstAndBeyondTolerance) {
-  FieldStatistics f("/angle", "planar_angle", "rad");
+  FieldStatistics f("/angle", "", "planar_angle", action::Unit::radian);
   f.add(5.0, 10.0, {"a.png", 1});
   EXPECT_TRUE(f.add(kNan, 10.0, {"a.png", 2}));
   f.set_worst_detail({{"expected", 1}});

@@ -11,32 +11,64 @@
 namespace eq::check {
 namespace {
 
+using action::Unit;
+
 TEST(CheckVerdict, PixelToleranceDependsOnExactness) {
   const Tolerances defaults;
-  EXPECT_EQ(tolerance_for("px", defaults, true), 1e-6);
-  EXPECT_EQ(tolerance_for("px", defaults, false), 1.0);
+  EXPECT_EQ(tolerance_for(Unit::pixel, defaults, true), 1e-6);
+  EXPECT_EQ(tolerance_for(Unit::pixel, defaults, false), 1.0);
   Tolerances given;
   given.pixels = 0.25;
-  EXPECT_EQ(tolerance_for("px", given, true), 0.25);
-  EXPECT_EQ(tolerance_for("px", given, false), 0.25);
-  EXPECT_EQ(tolerance_for("m", given, false), 0.25);  // other units: the pixel tolerance's value
+  EXPECT_EQ(tolerance_for(Unit::pixel, given, true), 0.25);
+  EXPECT_EQ(tolerance_for(Unit::pixel, given, false), 0.25);
 }
 
 TEST(CheckVerdict, AngleToleranceIsInRadiansAndConvertedForDegrees) {
   Tolerances t;
-  EXPECT_EQ(tolerance_for("rad", t, true), 1e-6);
-  EXPECT_EQ(tolerance_for("rad", t, false), 1e-6);
+  EXPECT_EQ(tolerance_for(Unit::radian, t, true), 1e-6);
+  EXPECT_EQ(tolerance_for(Unit::radian, t, false), 1e-6);
   t.angle_radians = std::numbers::pi / 180.0;
-  EXPECT_DOUBLE_EQ(tolerance_for("deg", t, true), 1.0);
-  EXPECT_EQ(tolerance_for("rad", t, true), std::numbers::pi / 180.0);
+  EXPECT_DOUBLE_EQ(tolerance_for(Unit::degree, t, true), 1.0);
+  EXPECT_EQ(tolerance_for(Unit::radian, t, true), std::numbers::pi / 180.0);
 }
 
-TEST(CheckVerdict, InvariantFieldsMustBeEqual) {
+TEST(CheckVerdict, InvariantFieldsMustBeEqualUnlessToldOtherwise) {
   Tolerances t;
   t.pixels = 5.0;
   t.angle_radians = 5.0;
-  EXPECT_EQ(tolerance_for("", t, true), 0.0);
-  EXPECT_EQ(tolerance_for("", t, false), 0.0);
+  t.world = 5.0;
+  t.map = 5.0;
+  EXPECT_EQ(tolerance_for(Unit::none, t, true), 0.0);
+  EXPECT_EQ(tolerance_for(Unit::none, t, false), 0.0);
+  t.invariant = 0.5;
+  EXPECT_EQ(tolerance_for(Unit::none, t, false), 0.5);
+}
+
+// A Ravens heightmap pixel is 3.125 mm: one pixel of slack on an interpolated orbit is that
+// much on the table, not a metre (the pixel tolerance's number read as world units).
+TEST(CheckVerdict, WorldToleranceIsThePixelToleranceOnTheTable) {
+  Tolerances t;
+  t.world_per_pixel = 0.003125;
+  EXPECT_DOUBLE_EQ(tolerance_for(Unit::world, t, false), 0.003125);
+  EXPECT_EQ(tolerance_for(Unit::world, t, true), 1e-6);  // 3.1e-9 m is below float noise
+  t.pixels = 2.0;
+  EXPECT_DOUBLE_EQ(tolerance_for(Unit::world, t, false), 0.00625);
+  t.world = 0.02;
+  EXPECT_EQ(tolerance_for(Unit::world, t, false), 0.02);
+  EXPECT_EQ(tolerance_for(Unit::world, t, true), 0.02);
+  Tolerances pusht;
+  pusht.world_per_pixel = 512.0 / 96.0;
+  EXPECT_DOUBLE_EQ(tolerance_for(Unit::world, pusht, false), 512.0 / 96.0);
+}
+
+TEST(CheckVerdict, MapToleranceIsAFractionOfTheRangeByExactness) {
+  Tolerances t;
+  EXPECT_EQ(tolerance_for(Unit::map, t, true), 1e-6);
+  EXPECT_EQ(tolerance_for(Unit::map, t, false), 0.1);
+  t.pixels = 3.0;  // not a pixel unit
+  EXPECT_EQ(tolerance_for(Unit::map, t, false), 0.1);
+  t.map = 0.25;
+  EXPECT_EQ(tolerance_for(Unit::map, t, true), 0.25);
 }
 
 TEST(CheckVerdict, RejectsNegativeAndNonFiniteTolerances) {

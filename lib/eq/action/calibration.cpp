@@ -142,6 +142,16 @@ Affine2 Calibration::canonical_for(const TransformRecord& record) const {
   return observation * record_canvas(record).placement().inverse();
 }
 
+double Calibration::pixel_size() const {
+  return std::sqrt(std::abs(observation.linear().determinant()));
+}
+
+Calibration canvas_calibration(const Calibration& calibration, const TransformRecord& record) {
+  Calibration out = calibration;
+  out.observation = calibration.observation * record_canvas(record).placement().inverse();
+  return out;
+}
+
 FrameMap frame_map_for(const TransformRecord& record, bool inverse,
                        const Calibration* calibration) {
   FrameMap map(inverse ? record.to_canonical : record.from_canonical);

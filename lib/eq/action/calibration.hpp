@@ -44,7 +44,15 @@ struct Calibration {
 
   // The canonical canvas's calibration for actions of `record` (given or derived).
   Affine2 canonical_for(const TransformRecord& record) const;
+  // The world length of one observation pixel: sqrt |det| of the observation map's linear part
+  // (0.003125 m for Ravens).
+  double pixel_size() const;
 };
+
+// The calibration of an image that is itself the canvas of `record` (a turned copy g . I that
+// eq-check gives the policy): its pixels show the world the canvas shows, C_obs placement^-1,
+// and its own canonical canvas keeps `calibration`'s canonical map when one is given.
+Calibration canvas_calibration(const Calibration& calibration, const TransformRecord& record);
 
 // The map of one action of `record`: canonical -> original (inverse false, eq-uncanon) or
 // original -> canonical (inverse true), with its world part when `calibration` is given and the

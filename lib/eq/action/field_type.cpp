@@ -24,6 +24,11 @@ const std::vector<FieldTypeInfo>& field_types() {
   return types;
 }
 
+std::vector<Measure> FieldType::measure(const Json& a, const Json& b, const std::string& where,
+                                        const Comparison&) const {
+  return {{"", unit(), distance(a, b, where)}};
+}
+
 std::vector<std::string> field_type_names() {
   std::vector<std::string> names;
   for (const auto& type : field_types()) {

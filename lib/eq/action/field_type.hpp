@@ -22,8 +22,24 @@
 #include "eq/action/attributes.hpp"
 #include "eq/action/frame_map.hpp"
 #include "eq/action/json.hpp"
+#include "eq/action/unit.hpp"
 
 namespace eq::action {
+
+// How two values are compared (FieldType::measure): on an exact orbit every element permutes
+// pixels, so maps must match pixel for pixel; on an interpolated one a map's value may come
+// from a pixel's 3x3 neighbourhood.
+struct Comparison {
+  bool exact = true;
+};
+
+// One distance between two values of a field: `part` is empty for types measured by one
+// number, else the part ("position", "orientation" of a pose), each in its own unit.
+struct Measure {
+  std::string part;
+  Unit unit = Unit::none;
+  double distance = 0.0;
+};
 
 class FieldType {
  public:
@@ -31,14 +47,19 @@ class FieldType {
 
   // How many numbers one value holds (a slice must span exactly this many); 0 = any value.
   virtual int components() const = 0;
-  // The unit of distance(): "px", "rad", "deg", or "" (a dimensionless count or difference).
-  virtual std::string unit() const = 0;
+  // The unit of distance() (unit.hpp).
+  virtual Unit unit() const = 0;
   // The value mapped through `map`. `where` names the value for messages ("/pick",
   // "/flat[0:2]"). Throws eq::Error "WHERE must be [x, y] numbers, not ..." for a value of the
   // wrong shape.
   virtual Json apply(const Json& value, const FrameMap& map, const std::string& where) const = 0;
   // How far apart two values of this field are, in unit(); throws like apply().
   virtual double distance(const Json& a, const Json& b, const std::string& where) const = 0;
+  // The distances an audit judges, each in its unit: by default one, distance() in unit().
+  // A pose measures its position (world) and orientation (radian) apart; a map measures as
+  // unit.hpp says for `how`.
+  virtual std::vector<Measure> measure(const Json& a, const Json& b, const std::string& where,
+                                       const Comparison& how) const;
   // True when apply() needs the frames' pixel-to-world calibration (FrameMap::world).
   virtual bool needs_world() const { return false; }
   // Writes the type's own attributes, defaults filled in, into a field description.

@@ -8,7 +8,7 @@ namespace {
 class Invariant : public FieldType {
  public:
   int components() const override { return 0; }
-  std::string unit() const override { return ""; }
+  Unit unit() const override { return Unit::none; }
 
   Json apply(const Json& value, const FrameMap&, const std::string&) const override {
     return value;

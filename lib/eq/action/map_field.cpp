@@ -1,5 +1,6 @@
 #include "eq/action/map_field.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -116,6 +117,31 @@ Json write_planes(const Planes& planes) {
   return out;
 }
 
+// The largest amount by which `found` leaves the range of `expected` over each pixel's
+// (2 slack + 1)^2 neighbourhood (with slack 0: the largest |found - expected|).
+double map_difference(const cv::Mat& found, const cv::Mat& expected, int slack) {
+  double worst = 0.0;
+  for (int y = 0; y < expected.rows; ++y) {
+    for (int x = 0; x < expected.cols; ++x) {
+      double low = expected.at<double>(y, x);
+      double high = low;
+      for (int dy = -slack; dy <= slack; ++dy) {
+        for (int dx = -slack; dx <= slack; ++dx) {
+          const int ny = y + dy;
+          const int nx = x + dx;
+          if (ny < 0 || nx < 0 || ny >= expected.rows || nx >= expected.cols)
+            continue;
+          low = std::min(low, expected.at<double>(ny, nx));
+          high = std::max(high, expected.at<double>(ny, nx));
+        }
+      }
+      const double v = found.at<double>(y, x);
+      worst = std::max(worst, std::max(low - v, v - high));
+    }
+  }
+  return worst;
+}
+
 // One double plane through `map` onto `size`: an exact copy for grid permutations.
 cv::Mat warp_plane(const cv::Mat& plane, const Affine2& map, cv::Size size,
                    Interpolation interpolation, double fill) {
@@ -148,7 +174,7 @@ class MapType : public FieldType {
       : m_interpolation(interpolation), m_fill(fill), m_layout(layout) {}
 
   int components() const override { return 0; }
-  std::string unit() const override { return ""; }
+  Unit unit() const override { return Unit::map; }
 
   Json apply(const Json& value, const FrameMap& map, const std::string& where) const override {
     if (!map.destination_size || !map.source_size) {
@@ -180,6 +206,34 @@ class MapType : public FieldType {
       worst = std::max(worst, cv::norm(pa.channels[k], pb.channels[k], cv::NORM_INF));
     }
     return worst;
+  }
+
+  // unit.hpp's map distance of `a` (found) from `b` (expected).
+  std::vector<Measure> measure(const Json& a, const Json& b, const std::string& where,
+                               const Comparison& how) const override {
+    if (a.is_string() || b.is_string()) {
+      return {{"", Unit::map, a == b ? 0.0 : 1.0}};
+    }
+    const Planes found = read_planes(a, m_layout, where);
+    const Planes expected = read_planes(b, m_layout, where);
+    if (found.channels.size() != expected.channels.size() ||
+        found.channels[0].size() != expected.channels[0].size()) {
+      throw Error(where + ": the two maps differ in shape");
+    }
+    double low = 0.0;
+    double high = 0.0;
+    double worst = 0.0;
+    for (std::size_t k = 0; k < found.channels.size(); ++k) {
+      double plane_low = 0.0;
+      double plane_high = 0.0;
+      cv::minMaxLoc(expected.channels[k], &plane_low, &plane_high);
+      low = k == 0 ? plane_low : std::min(low, plane_low);
+      high = k == 0 ? plane_high : std::max(high, plane_high);
+      worst = std::max(worst,
+                       map_difference(found.channels[k], expected.channels[k], how.exact ? 0 : 1));
+    }
+    const double range = high > low ? high - low : 1.0;
+    return {{"", Unit::map, worst / range}};
   }
 
   void describe(Json& field) const override {

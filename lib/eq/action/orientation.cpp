@@ -240,8 +240,9 @@ class OrientationType : public FieldType {
   bool needs_world() const override {
     return m_motion == Motion::absolute || m_motion == Motion::base_delta;
   }
-  std::string unit() const override {
-    return m_format.representation == Representation::euler && m_format.degrees ? "deg" : "rad";
+  Unit unit() const override {
+    return m_format.representation == Representation::euler && m_format.degrees ? Unit::degree
+                                                                                : Unit::radian;
   }
 
   Json apply(const Json& value, const FrameMap& map, const std::string& where) const override {
@@ -289,7 +290,7 @@ class PoseType : public FieldType {
   bool needs_world() const override {
     return m_motion == Motion::absolute || m_motion == Motion::base_delta;
   }
-  std::string unit() const override { return "world"; }
+  Unit unit() const override { return Unit::world; }
 
   Json apply(const Json& value, const FrameMap& map, const std::string& where) const override {
     Parts parts = split(value, where);
@@ -320,6 +321,23 @@ class PoseType : public FieldType {
     }
     // Position and angle in one number: metres (or the world's unit) plus radians.
     return std::sqrt(sum) + m_format.distance(pa.orientation, pb.orientation);
+  }
+
+  // The audit's distances: the position in world units and the orientation in radians (or
+  // degrees), each against its own tolerance.
+  std::vector<Measure> measure(const Json& a, const Json& b, const std::string& where,
+                               const Comparison&) const override {
+    const Parts pa = split(a, where);
+    const Parts pb = split(b, where);
+    double sum = 0.0;
+    for (std::size_t i = 0; i < 3; ++i) {
+      sum += (pa.position[i] - pb.position[i]) * (pa.position[i] - pb.position[i]);
+    }
+    const Unit angle_unit = m_format.representation == Representation::euler && m_format.degrees
+                                ? Unit::degree
+                                : Unit::radian;
+    return {{"position", Unit::world, std::sqrt(sum)},
+            {"orientation", angle_unit, m_format.distance(pa.orientation, pb.orientation)}};
   }
 
   void describe(Json& field) const override {

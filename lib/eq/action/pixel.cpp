@@ -10,7 +10,7 @@ class PixelType : public FieldType {
   PixelType(bool point, bool yx) : m_point(point), m_yx(yx) {}
 
   int components() const override { return 2; }
-  std::string unit() const override { return "px"; }
+  Unit unit() const override { return Unit::pixel; }
 
   Json apply(const Json& value, const FrameMap& map, const std::string& where) const override {
     const Eigen::Vector2d p = read(value, where);

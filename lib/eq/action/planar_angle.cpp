@@ -26,7 +26,7 @@ class PlanarAngle : public FieldType {
       : m_degrees(degrees), m_clockwise(clockwise), m_period(period), m_wrap(wrap) {}
 
   int components() const override { return 1; }
-  std::string unit() const override { return m_degrees ? "deg" : "rad"; }
+  Unit unit() const override { return m_degrees ? Unit::degree : Unit::radian; }
 
   Json apply(const Json& value, const FrameMap& map, const std::string& where) const override {
     const double h = half_turn();

@@ -290,8 +290,8 @@ Json Schema::apply(const Json& action, const FrameMap& map, ApplyReport& report)
   return out;
 }
 
-std::vector<FieldDistance> Schema::compare(const Json& normalised_a,
-                                           const Json& normalised_b) const {
+std::vector<FieldDistance> Schema::compare(const Json& normalised_a, const Json& normalised_b,
+                                           const Comparison& how) const {
   // Distances are of the actions as executed: un-normalised (when the bounds are known).
   Json a = normalised_a;
   Json b = normalised_b;
@@ -317,8 +317,9 @@ std::vector<FieldDistance> Schema::compare(const Json& normalised_a,
       const std::string label = field.label(at);
       const Json va = read_value(at.get(a, "the first action"), field, at);
       const Json vb = read_value(at.get(b, "the second action"), field, at);
-      out.push_back(
-          {label, field.type, field.behaviour->unit(), field.behaviour->distance(va, vb, label)});
+      for (const Measure& m : field.behaviour->measure(va, vb, label, how)) {
+        out.push_back({label, m.part, field.type, m.unit, m.distance});
+      }
     }
     if (in_b.size() != in_a.size()) {
       for (const Pointer& at : in_b) {

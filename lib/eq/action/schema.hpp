@@ -55,9 +55,13 @@ namespace eq::action {
 struct FieldDistance {
   std::string path;  // the concrete pointer, wildcards expanded ("/steps/3/xy"), plus
                      // "[begin:end]" when the field has a slice ("/flat[0:2]")
+  std::string part;  // empty, or the part of a value measured in parts ("position" of a pose)
   std::string type;  // "pixel_point", ...
-  std::string unit;  // "px", "rad", "deg", "" (invariant: 0 when equal, else 1 or |a - b|)
+  Unit unit = Unit::none;
   double distance = 0.0;
+
+  // The path, with the part when there is one: "/action[0:7] (position)".
+  std::string label() const { return part.empty() ? path : path + " (" + part + ")"; }
 };
 
 // What apply() found besides the mapped action.
@@ -112,9 +116,11 @@ class Schema {
   void set_bounds(const Bounds& bounds, const std::string& source);
 
   // Per-field distances between two actions of this schema (for eq-check), one entry per
-  // concrete value in a's order. Throws eq::Error like apply(), naming "the first action" or
-  // "the second action".
-  std::vector<FieldDistance> compare(const Json& a, const Json& b) const;
+  // concrete value (and part, FieldType::measure) in a's order; `a` is the action found, `b` the
+  // one expected (a map's distance is relative to b's range). Throws eq::Error like apply(),
+  // naming "the first action" or "the second action".
+  std::vector<FieldDistance> compare(const Json& a, const Json& b,
+                                     const Comparison& how = {}) const;
 
   // The schema as from_json() reads it, every attribute written out.
   Json to_json() const;

@@ -89,7 +89,7 @@ Schema read_schema(const UncanonOptions& options) {
   return schema;
 }
 
-void WorldOptions::add_to(CLI::App& app) {
+void WorldOptions::add_schema_options_to(CLI::App& app) {
   app.add_option("--preset", preset,
                  "the schema of a published policy: cliport, openvla-libero, rt1, pusht, rlbench "
                  "(see eq-uncanon(1), PRESETS)")
@@ -100,6 +100,10 @@ void WorldOptions::add_to(CLI::App& app) {
       ->type_name("FILE");
   app.add_option("--bounds-key", bounds_key, "the data set of --bounds FILE to use")
       ->type_name("KEY");
+}
+
+void WorldOptions::add_to(CLI::App& app) {
+  add_schema_options_to(app);
   app.add_option("--heightmap", heightmap,
                  "a 1-channel height map (metres above z_min) of the frame the actions are "
                  "mapped into, for z=heightmap fields")

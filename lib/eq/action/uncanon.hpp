@@ -33,6 +33,8 @@ struct WorldOptions {
   std::string heightmap;   // --heightmap FILE: of the destination frame, 1 channel
   std::string map_dir;     // --map-dir DIR: where turned map files are written
 
+  // --preset, --bounds and --bounds-key (the options eq-check shares), then the rest.
+  void add_schema_options_to(CLI::App& app);
   void add_to(CLI::App& app);
 };
 

@@ -40,7 +40,7 @@ class WorldVectorType : public FieldType {
 
   int components() const override { return static_cast<int>(m_dims); }
   bool needs_world() const override { return true; }
-  std::string unit() const override { return "world"; }
+  Unit unit() const override { return Unit::world; }
 
   Json apply(const Json& value, const FrameMap& map, const std::string& where) const override {
     std::vector<double> v = read_numbers(value, m_dims, where, shape(m_dims, m_point));
@@ -100,7 +100,7 @@ class YawType : public FieldType {
 
   int components() const override { return 1; }
   bool needs_world() const override { return true; }
-  std::string unit() const override { return m_degrees ? "deg" : "rad"; }
+  Unit unit() const override { return m_degrees ? Unit::degree : Unit::radian; }
 
   Json apply(const Json& value, const FrameMap& map, const std::string& where) const override {
     const double h = m_degrees ? 180.0 : kPi;

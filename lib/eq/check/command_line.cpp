@@ -98,16 +98,34 @@ void CommandLine::add_to(CLI::App& app) {
                    "interpolated orbit")
       ->capture_default_str();
   for (CLI::App* sub : {m_policy, m_runs}) {
+    m_world.add_schema_options_to(*sub);
     sub->add_option("-s,--schema", m_schema, "action schema: a file or inline JSON")
         ->type_name("SCHEMA");
     // One value per -f, so that the images after it are not taken for fields.
     sub->add_option("-f,--field", m_fields, "a schema field POINTER=TYPE[,key=value...]")
         ->type_name("SPEC")
         ->allow_extra_args(false);
-    m_pixel_options.push_back(sub->add_option(
-        "--tolerance", m_pixel_tolerance,
-        "pixel tolerance (default 1e-6 for exact orbits, 1.0 for interpolated ones)"));
+    m_pixel_options.push_back(
+        sub->add_option("--pixel-tolerance,--tolerance", m_pixel_tolerance,
+                        "pixel tolerance (default 1e-6 for exact orbits, 1.0 for interpolated "
+                        "ones; --tolerance is the old spelling)")
+            ->type_name("PX"));
     sub->add_option("--angle-tolerance", m_angle_tolerance, "angle tolerance in radians")
+        ->type_name("RAD")
+        ->capture_default_str();
+    m_world_options.push_back(
+        sub->add_option("--world-tolerance", m_world_tolerance,
+                        "world tolerance in the calibration's unit (default: the pixel "
+                        "tolerance times the calibration's pixel size, at least 1e-6)")
+            ->type_name("W"));
+    m_map_options.push_back(
+        sub->add_option("--map-tolerance", m_map_tolerance,
+                        "map tolerance as a fraction of the expected map's range (default 1e-6 "
+                        "for exact orbits, 0.1 for interpolated ones)")
+            ->type_name("FRACTION"));
+    sub->add_option("--invariant-tolerance", m_invariant_tolerance,
+                    "how far invariant numbers may differ")
+        ->type_name("D")
         ->capture_default_str();
   }
   m_policy->add_flag("--raw", m_raw, "check the policy itself, without canonicalization");
@@ -148,27 +166,38 @@ InputSet CommandLine::inputs() const {
 }
 
 action::Schema CommandLine::schema(const std::string& check) const {
-  action::Schema schema;
-  if (!m_schema.empty())
-    schema = action::Schema::from_argument(m_schema);
-  if (!m_fields.empty())
-    schema.append(action::Schema::from_shorthands(m_fields));
-  if (schema.empty())
+  if (m_world.preset.empty() && m_schema.empty() && m_fields.empty()) {
     throw UsageError("the " + check +
-                     " check needs an action schema: -s SCHEMA or -f POINTER=TYPE");
-  return schema;
+                     " check needs an action schema: --preset NAME, -s SCHEMA or -f POINTER=TYPE");
+  }
+  action::UncanonOptions options;
+  options.schema = m_schema;
+  options.fields = m_fields;
+  options.world = m_world;
+  return action::read_schema(options);
 }
 
 Tolerances CommandLine::action_tolerances() const {
-  Tolerances tolerances;
-  for (const CLI::Option* option : m_pixel_options) {
-    if (option->count() > 0) {
-      check_tolerance(m_pixel_tolerance, "--tolerance");
-      tolerances.pixels = m_pixel_tolerance;
+  // A tolerance whose default depends on the orbit is set only when one of its options (one
+  // per subcommand) was given.
+  const auto given = [](const std::vector<CLI::Option*>& options, double value,
+                        const std::string& name) -> std::optional<double> {
+    for (const CLI::Option* option : options) {
+      if (option->count() > 0) {
+        check_tolerance(value, name);
+        return value;
+      }
     }
-  }
+    return std::nullopt;
+  };
+  Tolerances tolerances;
+  tolerances.pixels = given(m_pixel_options, m_pixel_tolerance, "--pixel-tolerance");
+  tolerances.world = given(m_world_options, m_world_tolerance, "--world-tolerance");
+  tolerances.map = given(m_map_options, m_map_tolerance, "--map-tolerance");
   check_tolerance(m_angle_tolerance, "--angle-tolerance");
   tolerances.angle_radians = m_angle_tolerance;
+  check_tolerance(m_invariant_tolerance, "--invariant-tolerance");
+  tolerances.invariant = m_invariant_tolerance;
   return tolerances;
 }
 

@@ -2,14 +2,16 @@
 // The command line of eq-check: its four checks, their options, and running the chosen one.
 //
 //   eq-check canon  [common] [inputs] [--tolerance T] [--sheet FILE.png]
-//   eq-check policy [common] [inputs] (-s SCHEMA | -f POINTER=TYPE...) [--raw] [--tolerance PX]
-//                   [--angle-tolerance RAD] [--timeout S] [--policy-format png|pnm|pam]
-//                   [--instruction TEXT] [--no-cache] [--stream] [--sheet FILE.png]
-//                   -- COMMAND [ARG...]
+//   eq-check policy [common] [inputs] [schema] [--raw] [tolerances] [--timeout S]
+//                   [--policy-format png|pnm|pam] [--instruction TEXT] [--no-cache] [--stream]
+//                   [--sheet FILE.png] -- COMMAND [ARG...]
 //   eq-check scorer [common] [inputs] [--tolerance T] [--timeout S] [--activations]
 //                   [--scorer-format png|pnm|pam] [--stream] [-- COMMAND [ARG...]]
-//   eq-check runs   [common] (-s SCHEMA | -f POINTER=TYPE...) [--tolerance PX]
-//                   [--angle-tolerance RAD] [--root DIR] [LOG]
+//   eq-check runs   [common] [schema] [tolerances] [--root DIR] [LOG]
+// Schema: --preset NAME, -s SCHEMA, -f POINTER=TYPE... (at least one), --bounds FILE,
+// --bounds-key KEY, read as eq-uncanon reads them (action::read_schema). Tolerances, one per
+// unit (verdict.hpp): --pixel-tolerance PX (old spelling --tolerance), --angle-tolerance RAD,
+// --world-tolerance W, --map-tolerance FRACTION, --invariant-tolerance D.
 // Common options: the orbit (-g, --canvas, --fill, --interp, --disk-mask; tool_options.hpp),
 // the scorer (-m, --tie-tolerance, --list-scorers), --max-pixels, --json. Inputs: IMAGE...
 // (files or frame streams), --records FILE (a record stream), --root DIR, --image-field
@@ -27,6 +29,7 @@
 #include <vector>
 
 #include "eq/action/schema.hpp"
+#include "eq/action/uncanon.hpp"
 #include "eq/check/inputs.hpp"
 #include "eq/check/verdict.hpp"
 #include "eq/io/frame.hpp"
@@ -58,6 +61,8 @@ class CommandLine {
   CLI::App* m_runs = nullptr;
   CLI::Option* m_instruction_option = nullptr;
   std::vector<CLI::Option*> m_pixel_options;
+  std::vector<CLI::Option*> m_world_options;
+  std::vector<CLI::Option*> m_map_options;
   CLI::Option* m_score_tolerance_option = nullptr;
   std::vector<std::string> m_command;
   bool m_command_given = false;
@@ -85,6 +90,10 @@ class CommandLine {
   double m_pixel_tolerance = 0.0;
   double m_score_tolerance = 0.0;
   double m_angle_tolerance = kDefaultAngleTolerance;
+  double m_world_tolerance = 0.0;
+  double m_map_tolerance = 0.0;
+  double m_invariant_tolerance = 0.0;
+  action::WorldOptions m_world;  // --preset, --bounds, --bounds-key
   double m_timeout = 10.0;
 };
 

@@ -21,11 +21,14 @@ PolicyAuditor::PolicyAuditor(PolicyAuditOptions options, const action::Schema& s
                              Policy& policy, Scorer& scorer)
     : m_schema(schema), m_policy(policy), m_scorer(scorer) {
   m_audit.options = std::move(options);
+  if (const action::Calibration* calibration = m_schema.calibration())
+    m_audit.options.tolerances.world_per_pixel = calibration->pixel_size();
   m_audit.scorer_name = m_scorer.name();
 }
 
 nlohmann::ordered_json PolicyAuditor::action_for(const cv::Mat& image, const OrbitSpec& spec,
-                                                 const std::string& context, bool raw) {
+                                                 const std::string& context, bool raw,
+                                                 const action::Calibration* calibration) {
   if (raw)
     return m_policy.act(image, context);
   const Canonicalized canonical =
@@ -33,17 +36,16 @@ nlohmann::ordered_json PolicyAuditor::action_for(const cv::Mat& image, const Orb
   const nlohmann::ordered_json action =
       m_policy.act(canonical.image, "the canonical image of " + context);
   try {
-    return m_schema.apply(action,
-                          action::frame_map_for(canonical.record, false, m_schema.calibration()));
+    return m_schema.apply(action, action::frame_map_for(canonical.record, false, calibration));
   } catch (const Error& e) {
     throw Error("the policy's action for the canonical image of " + context + ": " + e.what());
   }
 }
 
 FieldStatistics& PolicyAuditor::field(const action::FieldDistance& distance) {
-  auto [it, added] = m_field_index.try_emplace(distance.path, m_audit.fields.size());
+  auto [it, added] = m_field_index.try_emplace(distance.label(), m_audit.fields.size());
   if (added)
-    m_audit.fields.emplace_back(distance.path, distance.type, distance.unit);
+    m_audit.fields.emplace_back(distance.path, distance.part, distance.type, distance.unit);
   return m_audit.fields[it->second];
 }
 
@@ -54,7 +56,9 @@ std::vector<SheetTile> PolicyAuditor::check_orbit(const cv::Mat& image, const Or
   const bool exact = orbit_exact(options.spec, image.size());
   const Group& group = orbit.group();
   const std::string name = quote(label);
-  const nlohmann::ordered_json base = action_for(image, options.spec, name + " as given", raw);
+  const action::Calibration* calibration = m_schema.calibration();
+  const nlohmann::ordered_json base =
+      action_for(image, options.spec, name + " as given", raw, calibration);
   const OrbitSpec turned = turned_spec(options.spec);
   // g . I itself: with a translation canonicalizer the orbit's elements are centred (and may
   // have lost pixels), so the turned inputs come from the input's own orbit.
@@ -62,15 +66,31 @@ std::vector<SheetTile> PolicyAuditor::check_orbit(const cv::Mat& image, const Or
   if (options.spec.translation != Translation::none)
     own_orbit.emplace(image, input_orbit_spec(options.spec));
   const Orbit& inputs = own_orbit ? *own_orbit : orbit;
+  // The world of g . I: its pixels show the world the canvas shows (canvas_calibration), and
+  // rho(g) of a world action turns it about the world point under the canvas centre, whatever
+  // canonical canvas the schema names for the policy.
+  std::optional<action::Calibration> turned_calibration;
+  std::optional<action::Calibration> element_calibration;
+  if (calibration) {
+    turned_calibration =
+        action::canvas_calibration(*calibration, make_record(inputs.spec(), inputs.canvas(), 0));
+    element_calibration = *calibration;
+    element_calibration->canonical.reset();
+  }
   std::vector<SheetTile> tiles;
   for (int g = 0; g < orbit.size(); ++g) {
     const std::string context = name + " turned by element " + describe_element(group, g);
-    const nlohmann::ordered_json found = action_for(inputs.element(g), turned, context, raw);
+    const nlohmann::ordered_json found =
+        action_for(inputs.element(g), turned, context, raw,
+                   turned_calibration ? &*turned_calibration : nullptr);
     nlohmann::ordered_json expected;
     std::vector<action::FieldDistance> distances;
     try {
-      expected = m_schema.apply(base, inputs.geometry(g).to_element);
-      distances = m_schema.compare(found, expected);
+      const TransformRecord element = make_record(inputs.spec(), inputs.canvas(), g);
+      expected = m_schema.apply(
+          base, action::frame_map_for(element, true,
+                                      element_calibration ? &*element_calibration : nullptr));
+      distances = m_schema.compare(found, expected, action::Comparison{exact});
     } catch (const Error& e) {
       throw Error("comparing the actions for " + context + ": " + e.what());
     }

@@ -3,14 +3,17 @@
 //
 // A(J) is an action for image J, in J's pixel frame. For every input image I and every element
 // g of the group, with g . I drawn by the library's Orbit and rho(g) the map of actions from I's
-// frame to g . I's frame (schema.apply with the element's to_element), the audit checks
+// frame to g . I's frame (schema.apply through the frame map of the element's record: pixels by
+// its to_element; with the schema's calibration, world fields turned about the world point
+// under the canvas centre, g . I being a picture of the canvas's world), the audit checks
 //   wrapped (default)  W(g . I) == rho(g) W(I), where W(J) = uncanon(P(canon(J)), record(J)):
 //                      J is canonicalized in process (pipeline.hpp), the policy P is run on the
 //                      canonical image and its action is mapped back with the record's
 //                      from_canonical. This is what eq-canon | policy | eq-uncanon computes.
 //   raw                P(g . I) == rho(g) P(I): the policy itself, without canonicalization.
 // P(I) is run on I as given; P(g . I) on the canvas-sized turned copy. Distances per field come
-// from schema.compare(found, expected) and are judged as verdict.hpp says.
+// from schema.compare(found, expected), each in its unit, and are judged as verdict.hpp says
+// (world tolerances scaled by the calibration's pixel size).
 //
 // With a contact sheet (set_sheet), every image adds two rows to it, the raw policy's and the
 // wrapped policy's (so the mode not under test is run too, for the picture only: its distances
@@ -70,8 +73,11 @@ class PolicyAuditor {
   void set_sheet(ContactSheet* sheet) { m_sheet = sheet; }
 
  private:
+  // P(image) (raw), or W(image): the canonical action mapped back with the calibration of
+  // `image`'s frame (null when the schema has none).
   nlohmann::ordered_json action_for(const cv::Mat& image, const OrbitSpec& spec,
-                                    const std::string& context, bool raw);
+                                    const std::string& context, bool raw,
+                                    const action::Calibration* calibration);
   // Checks (and with `counted`, records) every element of the orbit in one mode; returns the
   // row of the contact sheet.
   std::vector<SheetTile> check_orbit(const cv::Mat& image, const Orbit& orbit,

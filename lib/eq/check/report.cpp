@@ -140,7 +140,8 @@ long print_fields(const std::vector<FieldStatistics>& fields, const Group& group
   for (const auto& f : fields) {
     char within[16];
     std::snprintf(within, sizeof within, "%.1f%%", 100.0 * f.fraction_within());
-    table.row({f.path(), f.type(), f.unit().empty() ? "-" : f.unit(), tolerance_text(f),
+    const std::string unit = action::unit_symbol(f.unit());
+    table.row({f.label(), f.type(), unit.empty() ? "-" : unit, tolerance_text(f),
                format_number(f.max()), format_number(f.mean()), format_number(f.p95()), within,
                f.worst() && f.max() > 0
                    ? f.worst()->image + ", element " + describe_element(group, f.worst()->element)
@@ -152,7 +153,7 @@ long print_fields(const std::vector<FieldStatistics>& fields, const Group& group
     if (f.beyond() == 0 || !f.worst())
       continue;
     const nlohmann::ordered_json& detail = f.worst_detail();
-    out << "worst " << f.path() << ": " << f.worst()->image << ", element "
+    out << "worst " << f.label() << ": " << f.worst()->image << ", element "
         << describe_element(group, f.worst()->element) << ": expected "
         << field_value(detail.value("expected", nlohmann::ordered_json()), f.path()).dump()
         << ", found "
@@ -174,19 +175,22 @@ json fields_json(const std::vector<FieldStatistics>& statistics) {
           {"expected", field_value(detail.value("expected", nlohmann::ordered_json()), f.path())},
           {"found", field_value(detail.value("found", nlohmann::ordered_json()), f.path())}};
     }
-    fields.push_back({{"path", f.path()},
-                      {"type", f.type()},
-                      {"unit", f.unit()},
-                      {"tolerance", f.min_tolerance() == f.max_tolerance()
-                                        ? json(f.max_tolerance())
-                                        : json::array({f.min_tolerance(), f.max_tolerance()})},
-                      {"count", f.count()},
-                      {"max", number_json(f.max())},
-                      {"mean", number_json(f.mean())},
-                      {"p95", number_json(f.p95())},
-                      {"within", f.fraction_within()},
-                      {"beyond", f.beyond()},
-                      {"worst", worst}});
+    json entry = {{"path", f.path()},
+                  {"type", f.type()},
+                  {"unit", action::unit_symbol(f.unit())},
+                  {"tolerance", f.min_tolerance() == f.max_tolerance()
+                                    ? json(f.max_tolerance())
+                                    : json::array({f.min_tolerance(), f.max_tolerance()})},
+                  {"count", f.count()},
+                  {"max", number_json(f.max())},
+                  {"mean", number_json(f.mean())},
+                  {"p95", number_json(f.p95())},
+                  {"within", f.fraction_within()},
+                  {"beyond", f.beyond()},
+                  {"worst", worst}};
+    if (!f.part().empty())
+      entry["part"] = f.part();
+    fields.push_back(std::move(entry));
   }
   return fields;
 }

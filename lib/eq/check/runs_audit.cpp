@@ -95,9 +95,9 @@ class RecordChecker {
   }
 
   FieldStatistics& field(const action::FieldDistance& d) {
-    auto [it, added] = m_index.try_emplace(d.path, m_fields.size());
+    auto [it, added] = m_index.try_emplace(d.label(), m_fields.size());
     if (added)
-      m_fields.emplace_back(d.path, d.type, d.unit);
+      m_fields.emplace_back(d.path, d.part, d.type, d.unit);
     return m_fields[it->second];
   }
 
@@ -112,7 +112,7 @@ class RecordChecker {
       throw Unreadable{std::string("its \"canonical_action\": ") + e.what()};
     }
     try {
-      distances = m_schema.compare(executed, expected);
+      distances = m_schema.compare(executed, expected, action::Comparison{transform.exact});
     } catch (const Error& e) {
       throw Unreadable{std::string("its \"executed_action\": ") + e.what()};
     }
@@ -124,7 +124,7 @@ class RecordChecker {
         stats.set_worst_detail({{"expected", expected}, {"found", executed}});
       if (!within(d.distance, tolerance)) {
         out.problems.push_back(
-            {"action", d.path, "the executed action is not the canonical action mapped back",
+            {"action", d.label(), "the executed action is not the canonical action mapped back",
              field_value(executed, d.path), field_value(expected, d.path), d.distance});
       }
     }
@@ -198,9 +198,12 @@ ExitStatus RunsAudit::status() const {
 RunsAudit run_runs_audit(const std::string& path, const RunsAuditOptions& options,
                          const action::Schema& schema, Scorer& scorer) {
   if (schema.empty())
-    throw UsageError("the runs check needs an action schema: -s SCHEMA or -f POINTER=TYPE");
+    throw UsageError(
+        "the runs check needs an action schema: --preset NAME, -s SCHEMA or -f POINTER=TYPE");
   RunsAudit audit;
   audit.options = options;
+  if (const action::Calibration* calibration = schema.calibration())
+    audit.options.tolerances.world_per_pixel = calibration->pixel_size();
   audit.scorer_name = scorer.name();
   std::map<std::string, std::size_t> index;
   RecordChecker checker(path, audit.options, schema, scorer, audit.fields, index);

@@ -34,8 +34,9 @@ bool within(double distance, double tolerance) {
   return distance <= tolerance;
 }
 
-FieldStatistics::FieldStatistics(std::string path, std::string type, std::string unit)
-    : m_path(std::move(path)), m_type(std::move(type)), m_unit(std::move(unit)) {}
+FieldStatistics::FieldStatistics(std::string path, std::string part, std::string type,
+                                 action::Unit unit)
+    : m_path(std::move(path)), m_part(std::move(part)), m_type(std::move(type)), m_unit(unit) {}
 
 bool FieldStatistics::add(double distance, double tolerance, const CaseRef& where) {
   if (m_distances.empty()) {

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "eq/action/unit.hpp"
+
 namespace eq::check {
 
 // The q-th percentile (0 <= q <= 100) of `values`, see above; NaN for no values.
@@ -34,16 +36,19 @@ struct CaseRef {
 
 class FieldStatistics {
  public:
-  FieldStatistics(std::string path, std::string type, std::string unit);
+  // `part` is empty, or the part of the value measured ("position"; action::FieldDistance).
+  FieldStatistics(std::string path, std::string part, std::string type, action::Unit unit);
 
   // Records one distance; returns true when it is the new worst case (so that the caller can
   // attach details with set_worst_detail).
   bool add(double distance, double tolerance, const CaseRef& where);
   void set_worst_detail(nlohmann::ordered_json detail) { m_worst_detail = std::move(detail); }
 
-  const std::string& path() const { return m_path; }
+  const std::string& path() const { return m_path; }  // names the value (field_value)
+  const std::string& part() const { return m_part; }
+  std::string label() const { return m_part.empty() ? m_path : m_path + " (" + m_part + ")"; }
   const std::string& type() const { return m_type; }
-  const std::string& unit() const { return m_unit; }
+  action::Unit unit() const { return m_unit; }
   int count() const { return static_cast<int>(m_distances.size()); }
   int beyond() const { return m_beyond; }  // cases beyond tolerance
   double max() const;                      // NaN for no cases; +inf when a NaN was seen
@@ -57,8 +62,9 @@ class FieldStatistics {
 
  private:
   std::string m_path;
+  std::string m_part;
   std::string m_type;
-  std::string m_unit;
+  action::Unit m_unit;
   std::vector<double> m_distances;
   int m_beyond = 0;
   double m_worst_distance = -1.0;

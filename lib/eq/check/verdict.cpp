@@ -1,5 +1,6 @@
 #include "eq/check/verdict.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -8,16 +9,26 @@
 
 namespace eq::check {
 
-double tolerance_for(const std::string& unit, const Tolerances& tolerances, bool exact) {
-  if (unit == "rad")
-    return tolerances.angle_radians;
-  if (unit == "deg")
-    return tolerances.angle_radians * 180.0 / std::numbers::pi;
-  if (unit.empty())
-    return 0.0;
-  if (tolerances.pixels)
-    return *tolerances.pixels;
-  return exact ? kExactPixelTolerance : kInexactPixelTolerance;
+double tolerance_for(action::Unit unit, const Tolerances& tolerances, bool exact) {
+  const double pixels =
+      tolerances.pixels.value_or(exact ? kExactPixelTolerance : kInexactPixelTolerance);
+  switch (unit) {
+    case action::Unit::pixel:
+      return pixels;
+    case action::Unit::radian:
+      return tolerances.angle_radians;
+    case action::Unit::degree:
+      return tolerances.angle_radians * 180.0 / std::numbers::pi;
+    case action::Unit::world:
+      if (tolerances.world)
+        return *tolerances.world;
+      return std::max(kMinimumWorldTolerance, pixels * tolerances.world_per_pixel);
+    case action::Unit::map:
+      return tolerances.map.value_or(exact ? kExactMapTolerance : kInexactMapTolerance);
+    case action::Unit::none:
+      break;
+  }
+  return tolerances.invariant;
 }
 
 void check_tolerance(double value, const std::string& option) {
