@@ -51,6 +51,41 @@ TEST(CheckContactSheet, TilesOutlinesAndMarksLandWhereTheySay) {
   EXPECT_TRUE(test::same_bytes(back, out));
 }
 
+// A violation at the canonical element must not look like a pass: its red outline stays
+// outside the green one, and its caption is red and says FAIL (the raw rows of eq-check
+// policy --sheet on scene-a.png failed at the canonical element and showed green only at
+// thumbnail scale).
+TEST(CheckContactSheet, AFailedCanonicalElementShowsRedOutsideGreenAndInItsCaption) {
+  ContactSheet sheet("legend");
+  const cv::Mat black(72, 72, CV_8UC3, cv::Scalar(0, 0, 0));
+  SheetTile both{black, "g=0", true, true, {}};
+  SheetTile chosen{black, "g=1", true, false, {}};
+  sheet.add_row("row", {both, chosen});
+  const cv::Mat out = sheet.render();
+  const int x0 = 10, y0 = 52, cell = ContactSheet::kTileSide + 10;
+  const cv::Vec3b green = at(out, x0 - 1, y0 + 70);
+  EXPECT_GT(green[1], 200);
+  EXPECT_LT(green[0], 100);
+  const cv::Vec3b red = at(out, x0 - 5, y0 + 70);
+  EXPECT_GT(red[0], 200);
+  EXPECT_LT(red[1], 100);
+  // The captions, under each tile: count reddish and grey text pixels.
+  const auto caption_pixels = [&](int tile, bool reddish) {
+    int count = 0;
+    for (int y = y0 + ContactSheet::kTileSide; y < y0 + ContactSheet::kTileSide + 18; ++y) {
+      for (int x = x0 + tile * cell; x < x0 + tile * cell + ContactSheet::kTileSide; ++x) {
+        const cv::Vec3b p = at(out, x, y);
+        count += reddish ? (p[0] > 150 && p[1] < 120) : (p[0] > 150 && p[1] > 150);
+      }
+    }
+    return count;
+  };
+  EXPECT_GT(caption_pixels(0, true), 20);
+  EXPECT_EQ(caption_pixels(0, false), 0);
+  EXPECT_EQ(caption_pixels(1, true), 0);
+  EXPECT_GT(caption_pixels(1, false), 10);
+}
+
 TEST(CheckContactSheet, RowsBeyondTheLimitAreCounted) {
   ContactSheet sheet;
   const cv::Mat tiny(1, 1, CV_16UC1, cv::Scalar(65535));

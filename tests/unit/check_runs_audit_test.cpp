@@ -171,6 +171,11 @@ TEST(CheckRunsAudit, PinpointsExactlyTheCorruptedRecords) {
                                       "transform from_canonical"}));
   EXPECT_EQ(flagged_at(audit, 5)->problems[0].found, other);
   EXPECT_EQ(flagged_at(audit, 5)->problems[0].expected, recorded);
+  // Matrices are written without negative zeros (a quarter turn's cosine is -0.0 or 0.0).
+  for (const RunProblem& p : flagged_at(audit, 5)->problems) {
+    const std::string text = p.found.dump() + p.expected.dump();
+    EXPECT_EQ(text.find("-0.0"), std::string::npos) << text;
+  }
   EXPECT_EQ(flagged_at(audit, 6)->status, S::unreadable);
   EXPECT_NE(flagged_at(audit, 6)->problems[0].message.find("missing.png"), std::string::npos);
   EXPECT_EQ(flagged_at(audit, 7)->status, S::unreadable);

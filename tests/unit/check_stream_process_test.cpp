@@ -370,8 +370,9 @@ TEST(CheckStreamPolicy, ACrashNamesTheFrameAndTheCase) {
   policy.act(stream_image(2), "two");
   EXPECT_EQ(
       test::error_of([&] { policy.act(stream_image(3), "'s.png' turned by element 2 (180 deg)"); }),
-      "the policy '/usr/bin/python3' exited with status 7 on frame 3 ('s.png' turned by "
-      "element 2 (180 deg)) before it answered (nothing on stderr)");
+      "the policy '/usr/bin/python3 " + test::source_dir() +
+          "/examples/closedloop/policy.py' exited with status 7 on frame 3 ('s.png' turned by "
+          "element 2 (180 deg)) before it answered (nothing on stderr)");
 }
 
 // ---- CommandScorer --stream

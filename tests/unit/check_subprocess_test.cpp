@@ -16,6 +16,20 @@ ProcessResult run(const std::vector<std::string>& argv, ProcessOptions options =
   return run_process(argv, options);
 }
 
+// A policy's failure names the script an interpreter runs, not only the interpreter.
+TEST(CheckSubprocess, ProgramNamesTheScriptOfAnInterpreter) {
+  EXPECT_EQ(program_name({"./policy.py", "--model", "m.pt"}), "./policy.py");
+  EXPECT_EQ(program_name({"/usr/bin/python3", "policy.py", "--x"}), "/usr/bin/python3 policy.py");
+  EXPECT_EQ(program_name({"python3.11", "-u", "serve/policy.py"}), "python3.11 serve/policy.py");
+  EXPECT_EQ(program_name({"python3", "-m", "pkg.policy", "--x"}), "python3 -m pkg.policy");
+  EXPECT_EQ(program_name({"sh", "-c", "exec ./policy"}), "sh");
+  EXPECT_EQ(program_name({"bash", "run.sh"}), "bash run.sh");
+  EXPECT_EQ(program_name({"/usr/bin/env", "A=1", "node", "p.js"}), "/usr/bin/env node");
+  EXPECT_EQ(program_name({"perl", "-e", "print 1"}), "perl");
+  EXPECT_EQ(program_name({"python3"}), "python3");
+  EXPECT_EQ(program_name({"pythonista", "x"}), "pythonista");
+}
+
 TEST(CheckSubprocess, ExecsTheArgumentVectorWithoutAShell) {
   const auto r = run({"/bin/echo", "a  b", "$HOME", ";", "*", "`id`"});
   EXPECT_TRUE(r.succeeded());

@@ -25,7 +25,7 @@ void CommandScorer::finish() {
 }
 
 std::string CommandScorer::ask(std::string stream, int frames, std::string& said) {
-  const std::string who = "the scorer " + quote(m_command.argv[0]);
+  const std::string who = "the scorer " + quote(program_name(m_command.argv));
   ++m_runs;
   if (m_command.stream) {
     if (!m_process) {
@@ -68,7 +68,7 @@ std::vector<double> CommandScorer::score(const Orbit& orbit) {
   }
   std::string said;
   const std::string output = ask(std::move(stream), orbit.size(), said);
-  const std::string who = "the scorer " + quote(m_command.argv[0]);
+  const std::string who = "the scorer " + quote(program_name(m_command.argv));
   check_json_limits(output, who + " printed output that");
   nlohmann::json parsed = nlohmann::json::parse(output, nullptr, false);
   if (parsed.is_object() && parsed.contains("scores"))

@@ -19,8 +19,9 @@ const cv::Scalar kSelected{64, 220, 64};
 const cv::Scalar kFailed{255, 40, 40};
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
-void text(cv::Mat& sheet, const std::string& s, cv::Point at, double size = 0.42) {
-  cv::putText(sheet, s, at, kFont, size, kText, 1, cv::LINE_AA);
+void text(cv::Mat& sheet, const std::string& s, cv::Point at, double size = 0.42,
+          const cv::Scalar& colour = kText) {
+  cv::putText(sheet, s, at, kFont, size, colour, 1, cv::LINE_AA);
 }
 
 cv::Point to_thumb(const cv::Point2d& p, double scale, cv::Point origin) {
@@ -137,7 +138,13 @@ cv::Mat ContactSheet::render() const {
         cv::rectangle(sheet, box, kSelected, 2);
       for (const SheetMark& mark : thumb.tile.marks)
         draw_mark(sheet, mark, thumb.scale, origin);
-      text(sheet, thumb.tile.caption, {x, tiles_y + kTileSide + 13}, 0.38);
+      // The caption says it too: at thumbnail scale the red outline of a failed canonical
+      // element can pass for part of its green one.
+      if (thumb.tile.failed) {
+        text(sheet, thumb.tile.caption + " FAIL", {x, tiles_y + kTileSide + 13}, 0.38, kFailed);
+      } else {
+        text(sheet, thumb.tile.caption, {x, tiles_y + kTileSide + 13}, 0.38);
+      }
       x += cell;
     }
     y += row_height;

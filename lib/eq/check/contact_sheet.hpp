@@ -5,7 +5,8 @@
 // orbit element g . I) made into a thumbnail of at most kTileSide pixels a side, a caption
 // under it ("g=1 90 deg"), an outline, and marks drawn on it in the image's pixel coordinates:
 //   selected  a green outline: the canonical element i* of I;
-//   failed    a red outline: a property is violated on this case (drawn outside the green one);
+//   failed    a red outline: a property is violated on this case (drawn outside the green one),
+//             and the caption in red with "FAIL" after it;
 //   marks     pixel points as dots (filled: what was found; rings: what was expected) and
 //             planar angles as short arrows from their anchor (a point of the same action, or
 //             the tile's centre), in the mark's colour.

@@ -161,7 +161,7 @@ nlohmann::ordered_json CommandPolicy::run(const cv::Mat& image, const std::strin
   }
 
   const ProcessResult result = run_process(argv, options);
-  const std::string who = "the policy " + quote(m_command.argv[0]);
+  const std::string who = "the policy " + quote(program_name(m_command.argv));
   if (!result.succeeded()) {
     throw Error(who + " " + result.describe(options) + " on " + context + with_stderr(result));
   }
@@ -187,7 +187,7 @@ void StreamPolicy::finish() {
 
 nlohmann::ordered_json StreamPolicy::run(const cv::Mat& image, const std::string& context) {
   const std::string frame = encode_for_policy(image, m_command.format, context);
-  const std::string who = "the policy " + quote(m_command.argv[0]);
+  const std::string who = "the policy " + quote(program_name(m_command.argv));
   if (!m_process) {
     StreamOptions options;
     options.timeout_seconds = m_command.timeout_seconds;

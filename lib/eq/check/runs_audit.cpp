@@ -26,8 +26,9 @@ json size_json(cv::Size s) {
 
 json rows_json(const Affine2& a) {
   const Eigen::Matrix<double, 2, 3> r = a.rows();
-  return json::array(
-      {json::array({r(0, 0), r(0, 1), r(0, 2)}), json::array({r(1, 0), r(1, 1), r(1, 2)})});
+  // + 0.0: a -0.0 entry (a quarter turn's cosine) is written 0.0.
+  return json::array({json::array({r(0, 0) + 0.0, r(0, 1) + 0.0, r(0, 2) + 0.0}),
+                      json::array({r(1, 0) + 0.0, r(1, 1) + 0.0, r(1, 2) + 0.0})});
 }
 
 const json& member(const json& record, const char* key) {

@@ -1,11 +1,14 @@
 #include "eq/check/subprocess.hpp"
 
+#include <algorithm>
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -113,6 +116,29 @@ std::vector<char*> pointers(std::vector<std::string>& strings) {
 }
 
 }  // namespace
+
+std::string program_name(const std::vector<std::string>& argv) {
+  const std::string& program = argv.at(0);
+  std::string base = program.substr(program.find_last_of('/') + 1);
+  const std::size_t digits = base.find_first_of("0123456789");
+  if (base.compare(0, 6, "python") == 0 && digits == 6)
+    base = "python";  // python3, python3.11
+  static const char* const kInterpreters[] = {"python", "sh",   "bash",    "dash",  "zsh", "perl",
+                                              "ruby",   "node", "Rscript", "julia", "lua", "env"};
+  if (std::find(std::begin(kInterpreters), std::end(kInterpreters), base) ==
+      std::end(kInterpreters))
+    return program;
+  for (std::size_t i = 1; i < argv.size(); ++i) {
+    const std::string& arg = argv[i];
+    if (arg == "-c" || arg == "-e")
+      return program;
+    if (arg == "-m" && i + 1 < argv.size())
+      return program + " -m " + argv[i + 1];
+    if (!arg.empty() && arg[0] != '-' && (base != "env" || arg.find('=') == std::string::npos))
+      return program + " " + arg;
+  }
+  return program;
+}
 
 std::string stderr_says(const std::string& first_line) {
   return first_line.empty() ? " (nothing on stderr)" : "; its stderr says: " + first_line;

@@ -64,6 +64,13 @@ std::string excerpt(std::string text);
 // a message about a child.
 std::string stderr_says(const std::string& first_line);
 
+// The program `argv` runs, for messages: argv[0], and when argv[0] is an interpreter (python*,
+// sh, bash, dash, zsh, perl, ruby, node, Rscript, julia, lua, env) also the script it runs,
+// its first argument that is not an option ("/usr/bin/python3 policy.py"), or the module of
+// "-m NAME"; after "-c" or "-e" (code on the command line) argv[0] alone. `argv` must not be
+// empty.
+std::string program_name(const std::vector<std::string>& argv);
+
 // The pieces run_process() is made of, for a child that lives longer (stream_process.hpp).
 
 // A started child: it leads its own process group; the parent's ends of its pipes are
