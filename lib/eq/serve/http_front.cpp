@@ -5,7 +5,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <mutex>
 #include <sstream>
+#include <vector>
 
 #include "eq/cli.hpp"
 #include "eq/error.hpp"
@@ -25,6 +28,15 @@ std::string http_seconds(double seconds) {
   std::ostringstream text;
   text << seconds;
   return text.str();
+}
+
+// The policy servers (FastAPI on uvicorn, no compression middleware) answer uncompressed, and so
+// does the proxy: cpp-httplib would brotli- or gzip-compress every JSON answer for a client that
+// accepts it (requests does), at 1 to 2 ms a step. The server made the Request object
+// non-const and hands it to the handlers as const; the header is dropped before the answer is
+// written.
+void http_identity_only(const httplib::Request& req) {
+  const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
 }
 
 std::string http_client_name(const httplib::Request& req) {
@@ -50,6 +62,49 @@ std::string http_upstream_failure(const httplib::Result& result, const std::stri
   }
 }
 
+// Upstream connections kept open between requests (HTTP/1.1 keep-alive): a request takes an
+// idle client or makes one, and gives it back when the exchange succeeded, so there are at most
+// as many connections as requests served at once. A client whose exchange failed is dropped
+// with its socket. httplib::Client itself checks before each request that the server has not
+// closed the idle socket meanwhile (uvicorn closes idle ones after 5 s), and reconnects.
+class HttpUpstreamPool {
+ public:
+  explicit HttpUpstreamPool(const HttpFrontOptions& options) : m_options(options) {}
+
+  std::unique_ptr<httplib::Client> take() {
+    {
+      const std::lock_guard<std::mutex> lock(m_mutex);
+      if (!m_idle.empty()) {
+        std::unique_ptr<httplib::Client> client = std::move(m_idle.back());
+        m_idle.pop_back();
+        return client;
+      }
+    }
+    auto client = std::make_unique<httplib::Client>(m_options.upstream);
+    time_t sec = 0;
+    time_t usec = 0;
+    http_set_timeout(m_options.upstream_timeout, sec, usec);
+    client->set_connection_timeout(sec, usec);
+    client->set_read_timeout(sec, usec);
+    client->set_write_timeout(sec, usec);
+    client->set_keep_alive(true);
+    // The request goes out as a header write and a body write: without TCP_NODELAY the body's
+    // last segment can wait for the server's delayed ACK of the previous one (Nagle).
+    client->set_tcp_nodelay(true);
+    return client;
+  }
+
+  void give_back(std::unique_ptr<httplib::Client> client) {
+    const std::lock_guard<std::mutex> lock(m_mutex);
+    m_idle.push_back(std::move(client));
+  }
+
+ private:
+  const HttpFrontOptions& m_options;
+  std::mutex m_mutex;
+  std::vector<std::unique_ptr<httplib::Client>> m_idle;
+};
+
 }  // namespace
 
 struct HttpFront::Impl {
@@ -57,6 +112,7 @@ struct HttpFront::Impl {
   const OpenvlaStep& step;
   StepLog* log;
   httplib::Server server;
+  HttpUpstreamPool upstreams{options};
   std::atomic<bool> stopped{false};
 
   Impl(HttpFrontOptions o, const OpenvlaStep& s, StepLog* l)
@@ -84,16 +140,9 @@ struct HttpFront::Impl {
       return error_answer(res, req, e.kind(), e.what());
     }
     const Clock::duration preparing = Clock::now() - start;
-    httplib::Client client(options.upstream);
-    time_t sec = 0;
-    time_t usec = 0;
-    http_set_timeout(options.upstream_timeout, sec, usec);
-    client.set_connection_timeout(sec, usec);
-    client.set_read_timeout(sec, usec);
-    client.set_write_timeout(sec, usec);
-    client.set_keep_alive(false);
+    std::unique_ptr<httplib::Client> client = upstreams.take();
     const httplib::Result result =
-        client.Post(req.path, prepared.upstream_body, "application/json");
+        client->Post(req.path, prepared.upstream_body, "application/json");
     if (!result) {
       return error_answer(
           res, req, ProtocolError::Kind::upstream,
@@ -104,6 +153,7 @@ struct HttpFront::Impl {
           res, req, ProtocolError::Kind::upstream,
           "the server " + options.upstream + " answered HTTP " + std::to_string(result->status));
     }
+    upstreams.give_back(std::move(client));
     StepEntry entry;
     std::string body;
     const Clock::time_point answering = Clock::now();
@@ -130,18 +180,27 @@ HttpFront::HttpFront(HttpFrontOptions options, const OpenvlaStep& step, StepLog*
     return new httplib::ThreadPool(static_cast<size_t>(threads));
   };
   impl.server.set_payload_max_length(impl.options.max_request_bytes);
+  // Clients keep their connection (requests.Session does): any number of requests on it while
+  // it is busy, closed after 1 s idle so that a client holds a thread no longer. Answers go out
+  // as a header write and a body write: TCP_NODELAY, or the body can wait for the client's
+  // delayed ACK (Nagle).
+  impl.server.set_keep_alive_max_count(std::numeric_limits<std::size_t>::max());
   impl.server.set_keep_alive_timeout(1);
+  impl.server.set_tcp_nodelay(true);
   impl.server.Post("/act", [&impl](const httplib::Request& req, httplib::Response& res) {
+    http_identity_only(req);
     try {
       impl.act(req, res);
     } catch (const std::exception& e) {
       impl.error_answer(res, req, ProtocolError::Kind::invalid, e.what());
     }
   });
-  impl.server.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
+  impl.server.Get("/healthz", [](const httplib::Request& req, httplib::Response& res) {
+    http_identity_only(req);
     res.set_content("OK\n", "text/plain");
   });
   impl.server.set_error_handler([&impl](const httplib::Request& req, httplib::Response& res) {
+    http_identity_only(req);
     if (res.status == 413) {
       const std::string message = "the request is larger than the limit of " +
                                   std::to_string(impl.options.max_request_bytes) +
