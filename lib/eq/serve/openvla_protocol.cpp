@@ -1,5 +1,6 @@
 #include "eq/serve/openvla_protocol.hpp"
 
+#include "eq/serve/json_blobs.hpp"
 #include "eq/serve/json_numpy.hpp"
 
 namespace eq::serve {
@@ -9,7 +10,7 @@ using OJson = nlohmann::ordered_json;
 using Kind = ProtocolError::Kind;
 
 OJson openvla_parse(const std::string& text, Kind kind, const std::string& what) {
-  OJson value = OJson::parse(text, nullptr, false);
+  OJson value = parse_json_blobs(text);
   if (value.is_discarded()) {
     throw ProtocolError(kind, what + " is not valid JSON");
   }
@@ -88,7 +89,7 @@ OpenvlaStep::Prepared OpenvlaStep::prepare(const std::string& body) const {
   if (instruction != request.end() && instruction->is_string()) {
     prepared.instruction = instruction->get<std::string>();
   }
-  prepared.upstream_body = request.dump();
+  prepared.upstream_body = dump_json_blobs(request);
   if (prepared.double_encoded) {
     prepared.upstream_body = OJson{{"encoded", prepared.upstream_body}}.dump();
   }
