@@ -72,6 +72,16 @@ struct WebsocketRelay::Impl {
     server.set_reuse_addr(true);
     server.set_max_message_size(options.max_message_bytes);
     client.set_max_message_size(options.max_message_bytes);
+    // Messages go out in several writes (frame header, payload): TCP_NODELAY on both sockets,
+    // or a write can wait for the peer's delayed ACK (Nagle), as Python's websockets has it.
+    server.set_socket_init_handler([](connection_hdl, asio::ip::tcp::socket& socket) {
+      std::error_code ignored;
+      socket.set_option(asio::ip::tcp::no_delay(true), ignored);
+    });
+    client.set_socket_init_handler([](connection_hdl, asio::ip::tcp::socket& socket) {
+      std::error_code ignored;
+      socket.set_option(asio::ip::tcp::no_delay(true), ignored);
+    });
     server.set_open_handler([this](connection_hdl h) { on_open(h); });
     server.set_message_handler(
         [this](connection_hdl h, WsServer::message_ptr m) { on_client_message(h, m); });
