@@ -75,6 +75,10 @@ def act(payload: dict):
 
 sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
 sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+# Accepted sockets inherit TCP_NODELAY. Without it uvicorn's answer (a header write, then a
+# body write) waited about 40 ms for the client's delayed ACK on this socket handed to uvicorn
+# (measured: 45 ms a request of bench/serve.sh, 2.5 ms with it).
+sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
 sock.bind(("127.0.0.1", 0))
 with open(port_file + ".tmp", "w") as f:
     f.write(str(sock.getsockname()[1]))

@@ -8,7 +8,8 @@ The policy is policy.py's, one chunk step per row.
 
 Usage: standin_openpi.py PORTFILE   (writes the port it listens on, 127.0.0.1)
 The prompt steers the failure tests: "sleep:S" waits S seconds, "fail" raises, "garbage"
-answers bytes that are not msgpack.
+answers bytes that are not msgpack; "null" answers a fixed 50 x 7 chunk at once (for
+bench/serve.sh: the server's own time out of the measure).
 """
 import asyncio
 import http
@@ -26,8 +27,13 @@ import msgpacknp  # noqa: E402
 import policy  # noqa: E402
 
 
+NULL_CHUNK = np.tile(np.array([0.1, 0.2, 0.0, 0.0, 0.0, 0.3, 1.0], dtype=np.float32), (50, 1))
+
+
 def infer(obs):
     prompt = obs["prompt"]
+    if prompt == "null":
+        return {"actions": NULL_CHUNK}
     if prompt == "fail":
         raise RuntimeError("the stand-in was told to fail")
     image = obs["observation/image"]
