@@ -53,14 +53,20 @@ for protocol in "${protocols[@]}"; do
   proxy=$(sed -n 's/.*listening on \([a-z]*:[^ ]*\).*/\1/p' "$err")
   echo "== $protocol (C4, moments, $n requests)"
   "$py" "$here/serve.py" "$protocol" "$server" "$proxy" "$n" 4 "$rate_n"
+  # The proxy's CPU time (user + system, all its threads: the step log's PNG encoding too), from
+  # /proc/PID/stat in clock ticks, before it stops; the machine's load hardly changes it.
+  read -r -a stat <"/proc/${pids[1]}/stat"
+  cpu_ticks=$((stat[13] + stat[14]))
   kill "${pids[@]}"; wait 2>/dev/null || true
   # The proxy's own time per step, from its log (written on SIGTERM to the last step).
-  "$py" - "$work/log-$protocol/steps.jsonl" <<'PY'
+  "$py" - "$work/log-$protocol/steps.jsonl" "$cpu_ticks" "$(getconf CLK_TCK)" <<'PY'
 import json, sys
 import numpy as np
 own = np.array([json.loads(line)["proxy_ms"] for line in open(sys.argv[1])])
 print(f"proxy's own time per step over {len(own)} steps: median {np.median(own):.3f} ms  "
       f"p99 {np.percentile(own, 99):.3f} ms")
+print(f"proxy's CPU time per step (all threads, log included): "
+      f"{int(sys.argv[2]) / int(sys.argv[3]) * 1000 / len(own):.3f} ms")
 PY
   pids=()
 done
