@@ -13,10 +13,13 @@
 //                              body is read;
 // and every failure is one stderr line "eq-serve: POST /act from ADDR: message".
 //
-// Concurrency: `threads` requests are served at once (cpp-httplib's thread pool); each opens
-// its own upstream connection, so upstream calls overlap; canonicalization is serialized
-// (equivariant_step.hpp). run() returns after stop(): the listening socket is closed and the
-// requests in flight are answered first.
+// Concurrency: `threads` client connections are served at once (cpp-httplib's thread pool; a
+// connection is kept alive for any number of requests and holds its thread until it has been
+// idle for 1 s); each request in flight has an upstream connection of its own, taken from a
+// keep-alive pool, so upstream calls overlap; canonicalization is serialized
+// (equivariant_step.hpp). Answers are never compressed (the servers' are not), and every socket
+// has TCP_NODELAY. run() returns after stop(): the listening socket is closed and the requests
+// in flight are answered first.
 
 #include <cstddef>
 #include <functional>
