@@ -4,7 +4,9 @@
 # equivariant; through the proxy a quarter-turned scene turns the executed action exactly (C4,
 # an oracle written in the client, not eq-tools' mapping), plain and double-encoded; the step
 # log passes eq-check runs, and the same log with one executed action changed fails naming
-# that line. SIGTERM (openvla) and SIGINT (openvla-oft) stop it cleanly with every step logged.
+# that line; a client's connection is kept alive past cpp-httplib's default of 5 requests, and
+# answers are not compressed (as uvicorn's are not) whatever the client accepts. SIGTERM
+# (openvla) and SIGINT (openvla-oft) stop it cleanly with every step logged.
 here=${EQ_SOURCE_DIR:?}/tests/cli/serve
 source "$here/common.inc"
 need_serve
@@ -46,6 +48,12 @@ PY
   [ "$status" -eq 1 ] || fail "$protocol: the tampered log's audit exited $status, not 1"
   grep -q "^line 3 " "$tmp/audit" || fail "$protocol: the audit does not name line 3: $(cat "$tmp/audit")"
   grep -q "1 of 8 records wrong (line 3)" "$tmp/audit" || fail "$protocol: verdict: $(cat "$tmp/audit")"
+  if [ "$protocol" = openvla ]; then
+    start_proxy -p openvla -u "$server" -g C4 -f '/action=pixel_vector,slice=[0,2]'
+    "$python" "$here/client_http.py" keepalive "$proxy" \
+      || fail "openvla: a kept-alive connection, or an uncompressed answer"
+    stop_proxy TERM
+  fi
   kill "${pids[0]}"; wait "${pids[0]}" 2>/dev/null || true
   pids=()
 done

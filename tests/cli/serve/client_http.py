@@ -13,6 +13,10 @@ Usage:
       directly too, and checks that the bare policy is NOT equivariant (so this test can fail).
   client_http.py send PROTOCOL URL INSTRUCTION
       One request; prints the decoded answer as JSON (the string "error" for the servers' error).
+  client_http.py keepalive PROXY_URL
+      Seven openvla requests on one raw socket (HTTP/1.1 keep-alive), each with
+      "Accept-Encoding: gzip, deflate, br" as requests sends it: each must be answered 200 on the
+      same connection, uncompressed (no Content-Encoding), as uvicorn answers.
   client_http.py errors PROXY_URL DEAD_PROXY_URL
       The failure cases of man eq-serve(1), ERRORS, against a proxy of the openvla stand-in run
       with --upstream-timeout 1.5 --max-request-bytes 400000 --threads 4, and a proxy whose
@@ -155,6 +159,42 @@ def errors(proxy, dead):
     return 0
 
 
+def keepalive(proxy):
+    import socket
+    import urllib.parse
+    url = urllib.parse.urlparse(proxy)
+    body = jsonnp.dumps(observation("openvla", policy.scene(), "pick", None)).encode()
+    head = (f"POST /act HTTP/1.1\r\nHost: {url.netloc}\r\nContent-Type: application/json\r\n"
+            f"Accept-Encoding: gzip, deflate, br\r\nContent-Length: {len(body)}\r\n\r\n").encode()
+    with socket.create_connection((url.hostname, url.port), timeout=10) as sock:
+        buffer = b""
+        for i in range(7):
+            sock.sendall(head + body)
+            while b"\r\n\r\n" not in buffer:
+                data = sock.recv(65536)
+                if not data:
+                    print(f"client_http.py: the proxy closed the connection before answer {i + 1}",
+                          file=sys.stderr)
+                    return 1
+                buffer += data
+            header, buffer = buffer.split(b"\r\n\r\n", 1)
+            lines = header.decode("latin-1").split("\r\n")
+            fields = {k.strip().lower(): v.strip() for k, v in (l.split(":", 1) for l in lines[1:])}
+            n = int(fields["content-length"])
+            while len(buffer) < n:
+                buffer += sock.recv(65536)
+            answer, buffer = buffer[:n], buffer[n:]
+            if not lines[0].startswith("HTTP/1.1 200") or "content-encoding" in fields:
+                print(f"client_http.py: answer {i + 1}: {lines[0]}, {fields}", file=sys.stderr)
+                return 1
+            action = np.asarray(jsonnp.loads(answer.decode()))
+            if action.shape != (7,) or fields.get("connection", "").lower() == "close" and i < 6:
+                print(f"client_http.py: answer {i + 1}: {fields}, {answer[:100]!r}", file=sys.stderr)
+                return 1
+    print("7 answers on one connection, uncompressed")
+    return 0
+
+
 def main(argv):
     if argv[1] == "equivariance":
         return equivariance(argv[2], argv[3], argv[4])
@@ -162,6 +202,8 @@ def main(argv):
         answer = post(argv[3], observation(argv[2], policy.scene(), argv[4], policy.scene(96, 3)))
         print(jsonnp.dumps(answer if isinstance(answer, str) else np.asarray(answer).tolist()))
         return 0
+    if argv[1] == "keepalive":
+        return keepalive(argv[2])
     if argv[1] == "errors":
         return errors(argv[2], argv[3])
     raise SystemExit("client_http.py: unknown command " + argv[1])
