@@ -32,14 +32,16 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 }
 
 // Flushes and closes stdout; a failure here means the output is incomplete.
-bool close_stdout() {
+// Flushes and closes stdout; false when that (or an earlier write) failed, said on stderr when
+// `report` (a tool that already failed has said why: one line, not two).
+bool close_stdout(bool report = true) {
   bool ok = std::fflush(stdout) == 0 && !std::ferror(stdout);
   std::cout.flush();
   ok = ok && !std::cout.fail();
   int saved = errno;
   if (std::fclose(stdout) != 0)
     ok = false;
-  if (!ok) {
+  if (!ok && report) {
     std::fprintf(stderr, "%s: writing output failed: %s\n", g_program_name.c_str(),
                  std::strerror(saved ? saved : errno));
   }
@@ -102,11 +104,11 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<int()>& b
     return kExitTrouble;
   } catch (const Error& e) {
     warn(e.what());
-    close_stdout();
+    close_stdout(false);
     return kExitTrouble;
   } catch (const cv::Exception& e) {
     warn("OpenCV failed: " + e.msg);
-    close_stdout();
+    close_stdout(false);
     return kExitTrouble;
   } catch (const std::bad_alloc&) {
     warn("out of memory");
