@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <string_view>
 
 #include "eq/dataset/crc32c.hpp"
 #include "eq/dataset/tfrecord.hpp"
@@ -34,6 +35,41 @@ TEST(DatasetCrc32c, ExtendEqualsTheWhole) {
   const std::string text = "the quick brown fox jumps over the lazy dog";
   for (std::size_t cut = 0; cut <= text.size(); cut += 7)
     EXPECT_EQ(crc32c_extend(crc32c(text.substr(0, cut)), text.substr(cut)), crc32c(text));
+}
+
+// Bit by bit, as the polynomial says: the oracle of the table and instruction forms.
+std::uint32_t crc32c_bitwise(std::string_view data) {
+  std::uint32_t crc = 0xFFFFFFFFu;
+  for (const char c : data) {
+    crc ^= static_cast<unsigned char>(c);
+    for (int bit = 0; bit < 8; ++bit)
+      crc = (crc & 1u) ? (crc >> 1) ^ 0x82F63B78u : crc >> 1;
+  }
+  return ~crc;
+}
+
+TEST(DatasetCrc32c, EveryFormEqualsTheBitwiseOneAtEveryLengthAndAlignment) {
+  std::string bytes(300, '\0');
+  std::uint32_t state = 12345u;
+  for (auto& b : bytes) {
+    state = state * 1664525u + 1013904223u;
+    b = static_cast<char>(state >> 24);
+  }
+  EXPECT_EQ(crc32c_extend_portable(0, "123456789"), 0xE3069283u);
+  for (std::size_t offset = 0; offset < 8; ++offset) {
+    for (std::size_t length = 0; offset + length <= bytes.size(); length += 1 + length / 8) {
+      const std::string_view piece(bytes.data() + offset, length);
+      const std::uint32_t expected = crc32c_bitwise(piece);
+      ASSERT_EQ(crc32c(piece), expected) << "offset " << offset << " length " << length;
+      ASSERT_EQ(crc32c_extend_portable(0, piece), expected)
+          << "offset " << offset << " length " << length;
+      const std::size_t cut = length / 3;
+      ASSERT_EQ(crc32c_extend(crc32c(piece.substr(0, cut)), piece.substr(cut)), expected);
+      ASSERT_EQ(crc32c_extend_portable(crc32c_extend_portable(0, piece.substr(0, cut)),
+                                       piece.substr(cut)),
+                expected);
+    }
+  }
 }
 
 TEST(DatasetCrc32c, MaskIsInvertibleAndRotates) {

@@ -3,7 +3,9 @@
 // and the masking TFRecord files store it with (tensorflow's tsl/lib/hash/crc32c.h).
 //
 // Debian 12 packages no maintained C or C++ CRC-32C library (only python3-crc32c), so this is
-// the plain table-driven form, one byte per step. Check value: crc32c("123456789") = 0xE3069283.
+// our own: the SSE4.2 crc32 instruction (which computes CRC-32C) 8 bytes at a time where the
+// CPU has it (checked at run time; about 20 times the table's speed, bench/dataset.sh), else
+// the table-driven form sliced by 8 bytes. Check value: crc32c("123456789") = 0xE3069283.
 //
 // A CRC stored inside data that is itself checksummed is masked, so that the CRC of a string
 // holding CRCs does not degenerate: mask(c) = rotate_right(c, 15) + 0xa282ead8 (mod 2^32), and
@@ -17,6 +19,10 @@ namespace eq::dataset {
 
 // The CRC-32C of `crc`'s data followed by `data` (crc32c_extend(0, d) = crc32c(d)).
 std::uint32_t crc32c_extend(std::uint32_t crc, std::string_view data);
+// The table-driven form alone, whatever the CPU (for tests: it must equal crc32c_extend()).
+std::uint32_t crc32c_extend_portable(std::uint32_t crc, std::string_view data);
+// Whether crc32c_extend() uses the CPU's crc32 instruction here.
+bool crc32c_is_hardware();
 inline std::uint32_t crc32c(std::string_view data) {
   return crc32c_extend(0, data);
 }
