@@ -125,6 +125,50 @@ void hdf5_copy_attributes(hid_t from, hid_t to, const std::string& where) {
   }
 }
 
+// A dataset access property list whose chunk cache holds every chunk one step's slab (index
+// 0 of the first dimension) touches, so that reading or writing a T x H x W x C dataset step
+// by step decompresses and compresses each chunk once, however many steps a chunk spans and
+// however large the images (HDF5's default cache, 1 MB, holds the chunks of one 128 x 128
+// RGB step at most; a chunk evicted half written is compressed, written, read back and
+// decompressed at the next step). Fully read or written chunks go first (w0 = 1). For a
+// contiguous dataset, the default list.
+Hdf5Id hdf5_step_access(hid_t dataset) {
+  Hdf5Id access(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
+  Hdf5Id create(H5Dget_create_plist(dataset), H5Pclose);
+  if (!access.valid() || !create.valid() || H5Pget_layout(create.get()) != H5D_CHUNKED)
+    return access;
+  const auto dims = hdf5_dims(dataset);
+  std::vector<hsize_t> chunk(dims.size(), 1);
+  if (dims.empty() || H5Pget_chunk(create.get(), static_cast<int>(chunk.size()), chunk.data()) < 0)
+    return access;
+  Hdf5Id type(H5Dget_type(dataset), H5Tclose);
+  std::size_t chunks = 1;
+  std::size_t chunk_bytes = H5Tget_size(type.get());
+  for (std::size_t d = 0; d < dims.size(); ++d) {
+    chunk_bytes *= static_cast<std::size_t>(std::max<hsize_t>(chunk[d], 1));
+    if (d > 0)
+      chunks *= static_cast<std::size_t>((dims[d] + chunk[d] - 1) / std::max<hsize_t>(chunk[d], 1));
+  }
+  // Twice the chunks of a step (the next step's row may start before the last one's is
+  // evicted), and about 100 hash slots per chunk, as HDF5's guide advises.
+  const std::size_t bytes = std::max<std::size_t>(2 * chunks * chunk_bytes, 1 << 20);
+  H5Pset_chunk_cache(access.get(), 100 * 2 * chunks + 1, bytes, 1.0);
+  return access;
+}
+
+// Every string of a JSON document that starts with '/' (the pointers of an action schema:
+// field paths and any other member it reads).
+void hdf5_collect_pointers(const action::Json& json, std::vector<std::string>& out) {
+  if (json.is_string()) {
+    const auto& text = json.get_ref<const std::string&>();
+    if (!text.empty() && text[0] == '/')
+      out.push_back(text);
+  } else if (json.is_structured()) {
+    for (const auto& item : json)
+      hdf5_collect_pointers(item, out);
+  }
+}
+
 // A float dataset of a demo with one row per step, read whole as doubles.
 struct Hdf5FloatSet {
   std::string path;                // below the demo: "obs/ee_pos"
@@ -138,13 +182,31 @@ struct Hdf5VisitState {
   hid_t demo = -1;
   hsize_t steps = 0;
   std::vector<std::string> skip;
+  std::vector<std::string> pointers;  // the schema's: only datasets on their paths are read
   std::vector<Hdf5FloatSet> sets;
 };
+
+// Whether the dataset at `path` below the demo ("obs/ee_pos") lies on one of `pointers`
+// ("/obs/ee_pos", "/obs", "/obs/ee_pos/0"), so that the schema can read it. Names with '~'
+// (escaped in pointers) are always read.
+bool hdf5_on_pointers(const std::string& path, const std::vector<std::string>& pointers) {
+  if (path.find('~') != std::string::npos)
+    return true;
+  const std::string own = "/" + path;
+  for (const auto& p : pointers) {
+    const std::size_t n = std::min(own.size(), p.size());
+    if (own.compare(0, n, p, 0, n) == 0 &&
+        (own.size() == p.size() || (own.size() < p.size() ? p[n] == '/' : own[n] == '/')))
+      return true;
+  }
+  return false;
+}
 
 herr_t hdf5_visit_float_sets(hid_t, const char* name, const H5O_info_t* info, void* data) {
   auto& state = *static_cast<Hdf5VisitState*>(data);
   if (info->type != H5O_TYPE_DATASET || std::string(name) == "eq_transforms" ||
-      std::find(state.skip.begin(), state.skip.end(), name) != state.skip.end())
+      std::find(state.skip.begin(), state.skip.end(), name) != state.skip.end() ||
+      !hdf5_on_pointers(name, state.pointers))
     return 0;
   Hdf5Id dataset(H5Dopen2(state.demo, name, H5P_DEFAULT), H5Dclose);
   if (!dataset.valid())
@@ -173,9 +235,11 @@ herr_t hdf5_visit_float_sets(hid_t, const char* name, const H5O_info_t* info, vo
   return 0;
 }
 
-// One image dataset of a demo: T x H x W (x C) uint8.
+// One image dataset of a demo: T x H x W (x C) uint8, read from the input file's dataset and
+// written to the output file's.
 struct Hdf5ImageSet {
   Hdf5Id dataset;
+  Hdf5Id output;
   std::vector<hsize_t> dims;
   int rows = 0, cols = 0, channels = 1;
 };
@@ -190,7 +254,8 @@ struct Hdf5StepResult {
   int step = 0;
   std::vector<cv::Mat> images;
   action::Json document;
-  std::string record;
+  std::string record;  // the transform record, for eq_transforms
+  std::string line;    // the same with "demo" and "step", for NAME.eq.jsonl
 };
 
 class Hdf5File {
@@ -205,19 +270,24 @@ class Hdf5File {
     io::AtomicFile out_file(output, replace, m_options.fsync);
     io::AtomicFile record_file(records, replace, m_options.fsync);
     {
-      Hdf5Id in(H5Fopen(input.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+      // No sieve buffer: a step of a contiguous dataset is one block of the file, read and
+      // written in one call; through the 64 kB sieve, writing a step first read the block
+      // around it back from the new file (a third of the time of a LIBERO file).
+      Hdf5Id access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+      hdf5_check(H5Pset_sieve_buf_size(access.get(), 0), "cannot set up HDF5");
+      Hdf5Id in(H5Fopen(input.c_str(), H5F_ACC_RDONLY, access.get()), H5Fclose);
       if (!in.valid())
         throw Error("cannot open " + quote(input) + " as an HDF5 file (cut short or not HDF5)");
       if (!hdf5_has_link(in.get(), "data"))
         throw Error(quote(input) + " has no group 'data' (not a LIBERO or robomimic file)");
       Hdf5Id out(
-          H5Fcreate(out_file.temporary_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+          H5Fcreate(out_file.temporary_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()),
           H5Fclose);
       if (!out.valid())
         throw Error("cannot create the HDF5 file for " + quote(output));
       copy_all(in.get(), out.get());
       for (const auto& demo : demos(in.get()))
-        this->demo(out.get(), demo, record_file, progress);
+        this->demo(in.get(), out.get(), demo, record_file, progress);
       hdf5_check(H5Fflush(out.get(), H5F_SCOPE_GLOBAL), "cannot write " + quote(output));
     }
     out_file.commit();
@@ -227,17 +297,85 @@ class Hdf5File {
  private:
   std::string where(const std::string& path) const { return quote(m_input) + " " + path; }
 
+  // Copies `in` into `out` object by object (H5Ocopy), except the --image datasets of the
+  // demos, which are created with the same type, shape, creation properties (chunking,
+  // compression, fill value) and attributes but not copied: every step of them is written
+  // afterwards, so copying their values would move every image twice more.
   void copy_all(hid_t in, hid_t out) const {
     Hdf5Id root_in(H5Gopen2(in, "/", H5P_DEFAULT), H5Gclose);
     Hdf5Id root_out(H5Gopen2(out, "/", H5P_DEFAULT), H5Gclose);
     hdf5_copy_attributes(root_in.get(), root_out.get(), where("/"));
+    copy_members(root_in.get(), root_out.get(), "");
+  }
+
+  // Whether `path` (from the root) is "data/demo_<i>" or below it on the way to an image key.
+  enum class Hdf5CopyKind { copy, descend, create_empty };
+  Hdf5CopyKind copy_kind(const std::string& path) const {
+    if (path == "data")
+      return Hdf5CopyKind::descend;
+    if (path.rfind("data/demo_", 0) != 0)
+      return Hdf5CopyKind::copy;
+    const std::size_t slash = path.find('/', 5);
+    if (slash == std::string::npos)
+      return Hdf5CopyKind::descend;
+    const std::string below = path.substr(slash + 1);
+    for (const auto& key : m_options.images) {
+      if (key == below)
+        return Hdf5CopyKind::create_empty;
+      if (key.size() > below.size() && key.compare(0, below.size(), below) == 0 &&
+          key[below.size()] == '/')
+        return Hdf5CopyKind::descend;
+    }
+    return Hdf5CopyKind::copy;
+  }
+
+  void copy_members(hid_t in, hid_t out, const std::string& prefix) const {
     H5G_info_t info;
-    hdf5_check(H5Gget_info(root_in.get(), &info), "cannot read " + where("/"));
+    const std::string here = prefix.empty() ? "/" : prefix;
+    hdf5_check(H5Gget_info(in, &info), "cannot read " + where(here));
     for (hsize_t i = 0; i < info.nlinks; ++i) {
-      const std::string name = hdf5_link_name(root_in.get(), i);
-      hdf5_check(H5Ocopy(root_in.get(), name.c_str(), root_out.get(), name.c_str(), H5P_DEFAULT,
-                         H5P_DEFAULT),
-                 "cannot copy " + where(name) + " (a damaged file?)");
+      const std::string name = hdf5_link_name(in, i);
+      const std::string path = prefix.empty() ? name : prefix + "/" + name;
+      H5O_info_t object;
+      Hdf5CopyKind kind = copy_kind(path);
+      if (kind != Hdf5CopyKind::copy) {
+        H5L_info_t link;
+        const bool hard =
+            H5Lget_info(in, name.c_str(), &link, H5P_DEFAULT) >= 0 && link.type == H5L_TYPE_HARD;
+        const bool ok = hard && H5Oget_info_by_name2(in, name.c_str(), &object, H5O_INFO_BASIC,
+                                                     H5P_DEFAULT) >= 0;
+        const H5O_type_t wanted = kind == Hdf5CopyKind::descend ? H5O_TYPE_GROUP : H5O_TYPE_DATASET;
+        if (!ok || object.type != wanted)
+          kind = Hdf5CopyKind::copy;  // as it is; the demo pass reports what is wrong
+      }
+      if (kind == Hdf5CopyKind::copy) {
+        hdf5_check(H5Ocopy(in, name.c_str(), out, name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+                   "cannot copy " + where(path) + " (a damaged file?)");
+      } else if (kind == Hdf5CopyKind::descend) {
+        Hdf5Id from(H5Gopen2(in, name.c_str(), H5P_DEFAULT), H5Gclose);
+        Hdf5Id properties(from.valid() ? H5Gget_create_plist(from.get()) : -1, H5Pclose);
+        Hdf5Id to(properties.valid()
+                      ? H5Gcreate2(out, name.c_str(), H5P_DEFAULT, properties.get(), H5P_DEFAULT)
+                      : -1,
+                  H5Gclose);
+        if (!to.valid())
+          throw Error("cannot copy " + where(path) + " (a damaged file?)");
+        hdf5_copy_attributes(from.get(), to.get(), where(path));
+        copy_members(from.get(), to.get(), path);
+      } else {
+        Hdf5Id from(H5Dopen2(in, name.c_str(), H5P_DEFAULT), H5Dclose);
+        Hdf5Id type(from.valid() ? H5Dget_type(from.get()) : -1, H5Tclose);
+        Hdf5Id space(from.valid() ? H5Dget_space(from.get()) : -1, H5Sclose);
+        Hdf5Id properties(from.valid() ? H5Dget_create_plist(from.get()) : -1, H5Pclose);
+        Hdf5Id to(type.valid() && space.valid() && properties.valid()
+                      ? H5Dcreate2(out, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                                   properties.get(), H5P_DEFAULT)
+                      : -1,
+                  H5Dclose);
+        if (!to.valid())
+          throw Error("cannot copy " + where(path) + " (a damaged file?)");
+        hdf5_copy_attributes(from.get(), to.get(), where(path));
+      }
     }
   }
 
@@ -265,7 +403,13 @@ class Hdf5File {
     if (!hdf5_has_link(demo, key))
       throw Error(where(demo_path) + " has no dataset " + quote(key));
     Hdf5ImageSet set;
-    set.dataset = Hdf5Id(H5Dopen2(demo, key.c_str(), H5P_DEFAULT), H5Dclose);
+    {
+      Hdf5Id probe(H5Dopen2(demo, key.c_str(), H5P_DEFAULT), H5Dclose);
+      if (!probe.valid())
+        throw Error(where(demo_path + "/" + key) + " is not a dataset");
+      const Hdf5Id access = hdf5_step_access(probe.get());
+      set.dataset = Hdf5Id(H5Dopen2(demo, key.c_str(), access.get()), H5Dclose);
+    }
     if (!set.dataset.valid())
       throw Error(where(demo_path + "/" + key) + " is not a dataset");
     set.dims = hdf5_dims(set.dataset.get());
@@ -301,15 +445,22 @@ class Hdf5File {
         Hdf5Id(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
   }
 
-  void demo(hid_t out, const std::string& path, io::AtomicFile& record_file,
+  void demo(hid_t in, hid_t out, const std::string& path, io::AtomicFile& record_file,
             batch::Progress& progress) const {
+    Hdf5Id input(H5Gopen2(in, path.c_str(), H5P_DEFAULT), H5Gclose);
     Hdf5Id group(H5Gopen2(out, path.c_str(), H5P_DEFAULT), H5Gclose);
+    if (!input.valid() || !group.valid())
+      throw Error("cannot open " + where(path) + " (a damaged file?)");
     std::vector<Hdf5ImageSet> images;
     for (const auto& key : m_options.images) {
       images.push_back(
-          open_images(group.get(), path, key,
+          open_images(input.get(), path, key,
                       images.empty() ? std::nullopt : std::optional<hsize_t>(images[0].dims[0])));
-      const auto& set = images.back();
+      auto& set = images.back();
+      const Hdf5Id access = hdf5_step_access(set.dataset.get());
+      set.output = Hdf5Id(H5Dopen2(group.get(), key.c_str(), access.get()), H5Dclose);
+      if (!set.output.valid())
+        throw Error("cannot open the output's " + where(path + "/" + key));
       if (set.rows != set.cols) {
         throw Error(where(path + "/" + key) + " holds " + std::to_string(set.cols) + "x" +
                     std::to_string(set.rows) +
@@ -318,11 +469,12 @@ class Hdf5File {
     }
     const hsize_t steps = images[0].dims[0];
     Hdf5VisitState floats;
-    floats.demo = group.get();
+    floats.demo = input.get();
     floats.steps = steps;
     floats.skip = m_options.images;
     if (m_canonicalizer.has_schema()) {
-      hdf5_check(H5Ovisit2(group.get(), H5_INDEX_NAME, H5_ITER_INC, hdf5_visit_float_sets, &floats,
+      hdf5_collect_pointers(m_canonicalizer.schema().to_json(), floats.pointers);
+      hdf5_check(H5Ovisit2(input.get(), H5_INDEX_NAME, H5_ITER_INC, hdf5_visit_float_sets, &floats,
                            H5O_INFO_BASIC),
                  "cannot read the float datasets of " + where(path));
     }
@@ -370,7 +522,11 @@ class Hdf5File {
           m_canonicalizer.canonicalize(result.images, m_options.images, worker, at);
       if (!floats.sets.empty())
         result.document = m_canonicalizer.map_step(task.document, record, at);
-      result.record = to_json(record).dump();
+      nlohmann::json line = to_json(record);
+      result.record = line.dump();
+      line["demo"] = path.substr(5);
+      line["step"] = task.step;
+      result.line = line.dump() + "\n";
       return result;
     };
     const std::function<void(Hdf5StepResult&)> emit = [&](Hdf5StepResult& result) {
@@ -384,7 +540,7 @@ class Hdf5File {
             throw Error(at + ": the canonical image is not the dataset's size");
           Hdf5Id file_space, memory_space;
           step_slab(set, result.step, file_space, memory_space);
-          hdf5_check(H5Dwrite(set.dataset.get(), H5T_NATIVE_UCHAR, memory_space.get(),
+          hdf5_check(H5Dwrite(set.output.get(), H5T_NATIVE_UCHAR, memory_space.get(),
                               file_space.get(), H5P_DEFAULT, image.data),
                      "cannot write " + at);
         }
@@ -404,11 +560,8 @@ class Hdf5File {
           }
         }
       }
-      nlohmann::json line = nlohmann::json::parse(result.record);
-      lines[static_cast<std::size_t>(result.step)] = result.record;
-      line["demo"] = path.substr(5);
-      line["step"] = result.step;
-      record_file.write(line.dump() + "\n");
+      lines[static_cast<std::size_t>(result.step)] = std::move(result.record);
+      record_file.write(result.line);
       progress.advance();
     };
     batch::run_in_order<Hdf5StepTask, Hdf5StepResult>(
