@@ -408,6 +408,7 @@ class Hdf5File {
       if (!probe.valid())
         throw Error(where(demo_path + "/" + key) + " is not a dataset");
       const Hdf5Id access = hdf5_step_access(probe.get());
+      probe.reset();  // a dataset opened again while open keeps its first chunk cache
       set.dataset = Hdf5Id(H5Dopen2(demo, key.c_str(), access.get()), H5Dclose);
     }
     if (!set.dataset.valid())
