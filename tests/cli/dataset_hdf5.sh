@@ -77,6 +77,17 @@ bad "short list" "$tmp/in/bad/short.hdf5" \
   "data/demo_1/obs/eye_in_hand_rgb has 2 images, not one per step (3)"
 bad "missing key" "$tmp/in/plain.hdf5" "data/demo_0 has no dataset 'obs/depth'" -i obs/depth
 bad "canonical input" "$tmp/out/packed.hdf5" "data/demo_0 already has eq_transforms"
+bad "non-square on a square canvas" "$tmp/in/wide.hdf5" \
+  "data/demo_0/obs/agentview_rgb holds 28x24 images, which the 'square' canvas makes 28x28"
+
+# Non-square images (24 rows x 28 columns) keep their shape on the keep canvas: with C2 every
+# element maps the image onto itself, so each step is np.rot90 by 2 x its element.
+mkdir "$tmp/wide"
+"$tool" hdf5 -g C2 --canvas keep -i obs/agentview_rgb -i obs/eye_in_hand_rgb -s "$schema" \
+  -O "$tmp/wide" "$tmp/in/wide.hdf5" || { echo "FAIL wide: eq-dataset failed"; fail=1; }
+"$py" "$here/hdf5_fixture.py" checkwide "$tmp/in/wide.hdf5" "$tmp/wide/wide.hdf5" || fail=1
+grep -q '"element":1' "$tmp/wide/wide.hdf5.eq.jsonl" ||
+  { echo "FAIL wide: no step was turned (the check proves nothing)"; fail=1; }
 
 [ "$fail" -eq 0 ] && echo "dataset_hdf5: all checks passed"
 exit "$fail"

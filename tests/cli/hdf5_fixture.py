@@ -10,6 +10,10 @@ hdf5, with h5py and numpy (independent of eq-tools).
                                        each step's element; writes OUT.actions.jsonl
   hdf5_fixture.py roundtrip IN BACK    BACK (eq-uncanon's actions) equals IN's within 1e-9
   hdf5_fixture.py same A B             the image and action datasets of A and B are equal
+  hdf5_fixture.py checkwide IN OUT     DIR/wide.hdf5 (made by make: 24 rows x 28 columns, chunked,
+                                       gzip) canonicalized with -g C2 --canvas keep: every image
+                                       dataset keeps its shape and layout, each step's images
+                                       are np.rot90 by 2 x its element, other datasets equal
 """
 import json
 import os
@@ -68,12 +72,49 @@ def make_file(path, packed, turned):
         f.create_dataset("mask/train", data=np.array([b"demo_0", b"demo_1"]))
 
 
+def make_wide(path):
+    """Two demos of 24 x 28 (rows x columns) images, chunked and gzip-compressed."""
+    rng = np.random.default_rng(11)
+    with h5py.File(path, "w") as f:
+        data = f.create_group("data")
+        data.attrs["num_demos"] = 2
+        for i, steps in enumerate(DEMOS):
+            g = data.create_group(f"demo_{i}")
+            for key in IMAGES:
+                frames = np.stack([np.concatenate([s, s[:, :4]], axis=1)
+                                   for s in (scene(rng) for _ in range(steps))])
+                g.create_dataset(key, data=frames, chunks=(2, 8, 8, 3), compression="gzip")
+            g.create_dataset("actions", data=rng.uniform(-1, 1, (steps, 7)))
+
+
+def check_wide(src, out):
+    bad = 0
+    with h5py.File(src, "r") as fa, h5py.File(out, "r") as fb:
+        for i, steps in enumerate(DEMOS):
+            demo = f"data/demo_{i}"
+            recs = [json.loads(s) for s in fb[demo + "/eq_transforms"].asstr()[()]]
+            for key in IMAGES:
+                a, b = fa[f"{demo}/{key}"], fb[f"{demo}/{key}"]
+                if not same_layout(a, b) or b.shape != (steps, SIDE, SIDE + 4, 3):
+                    print(f"FAIL {out}: {demo}/{key} is {b.shape} {b.chunks}, not {a.shape} {a.chunks}")
+                    bad = 1
+                    continue
+                for t, r in enumerate(recs):
+                    if not np.array_equal(np.rot90(a[t], 2 * r["element"]), b[t]):
+                        print(f"FAIL {out}: {demo} step {t} {key} not turned by {r['element']}")
+                        bad = 1
+            if len({r["element"] for r in recs}) < 1 or len(recs) != steps:
+                print(f"FAIL {out}: {demo} has {len(recs)} records"); bad = 1
+    return bad
+
+
 def make(out):
     os.makedirs(out + "/turned", exist_ok=True)
     os.makedirs(out + "/bad", exist_ok=True)
     for name, packed in (("plain", False), ("packed", True)):
         make_file(f"{out}/{name}.hdf5", packed, False)
         make_file(f"{out}/turned/{name}.hdf5", packed, True)
+    make_wide(f"{out}/wide.hdf5")
     raw = open(f"{out}/plain.hdf5", "rb").read()
     open(f"{out}/bad/cut.hdf5", "wb").write(raw[:len(raw) // 2])
     make_file(f"{out}/bad/shape.hdf5", False, False)
@@ -171,6 +212,8 @@ if __name__ == "__main__":
         sys.exit(check(sys.argv[2], sys.argv[3]))
     elif cmd == "roundtrip":
         sys.exit(roundtrip(sys.argv[2], sys.argv[3]))
+    elif cmd == "checkwide":
+        sys.exit(check_wide(sys.argv[2], sys.argv[3]))
     elif cmd == "same":
         sys.exit(same(sys.argv[2], sys.argv[3]))
     else:

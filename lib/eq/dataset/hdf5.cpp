@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "eq/batch/ordered_pool.hpp"
+#include "eq/canvas.hpp"
 #include "eq/dataset/file_run.hpp"
 #include "eq/dataset/step_canonicalizer.hpp"
 #include "eq/error.hpp"
@@ -462,10 +463,15 @@ class Hdf5File {
       set.output = Hdf5Id(H5Dopen2(group.get(), key.c_str(), access.get()), H5Dclose);
       if (!set.output.valid())
         throw Error("cannot open the output's " + where(path + "/" + key));
-      if (set.rows != set.cols) {
+      // The canonical images must have the dataset's shape: the canvas must be the image.
+      const OrbitSpec spec = m_options.orbit.spec();
+      const cv::Size canvas = make_canvas(cv::Size(set.cols, set.rows), spec.canvas).size;
+      if (canvas != cv::Size(set.cols, set.rows)) {
         throw Error(where(path + "/" + key) + " holds " + std::to_string(set.cols) + "x" +
-                    std::to_string(set.rows) +
-                    " images: the file keeps its shapes, so they must be square");
+                    std::to_string(set.rows) + " images, which the " +
+                    quote(to_string(spec.canvas)) + " canvas makes " +
+                    std::to_string(canvas.width) + "x" + std::to_string(canvas.height) +
+                    ": the file keeps its shapes (square images, or --canvas keep)");
       }
     }
     const hsize_t steps = images[0].dims[0];
