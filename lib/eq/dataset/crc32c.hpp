@@ -4,7 +4,7 @@
 //
 // Debian 12 packages no maintained C or C++ CRC-32C library (only python3-crc32c), so this is
 // our own: the SSE4.2 crc32 instruction (which computes CRC-32C) 8 bytes at a time where the
-// CPU has it (checked at run time; about 20 times the table's speed, bench/dataset.sh), else
+// CPU has it (checked at run time; the byte table took 12 % of an RLDS run), else
 // the table-driven form sliced by 8 bytes. Check value: crc32c("123456789") = 0xE3069283.
 //
 // A CRC stored inside data that is itself checksummed is masked, so that the CRC of a string

@@ -273,7 +273,7 @@ class Hdf5File {
     {
       // No sieve buffer: a step of a contiguous dataset is one block of the file, read and
       // written in one call; through the 64 kB sieve, writing a step first read the block
-      // around it back from the new file (a third of the time of a LIBERO file).
+      // around it back from the new file (17 % of the time of a LIBERO file).
       Hdf5Id access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
       hdf5_check(H5Pset_sieve_buf_size(access.get(), 0), "cannot set up HDF5");
       Hdf5Id in(H5Fopen(input.c_str(), H5F_ACC_RDONLY, access.get()), H5Fclose);
