@@ -31,7 +31,6 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
-// Flushes and closes stdout; a failure here means the output is incomplete.
 // Flushes and closes stdout; false when that (or an earlier write) failed, said on stderr when
 // `report` (a tool that already failed has said why: one line, not two).
 bool close_stdout(bool report = true) {

@@ -9,6 +9,7 @@ scene=$src/examples/scenes/scene-a.png
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+[ -c /dev/full ] && [ -w /dev/full ] || { echo "SKIP: no writable /dev/full" >&2; exit 77; }
 
 full() {  # TOOL ARG...: run with stdout on /dev/full
   local tool=$1 status
@@ -22,8 +23,12 @@ full() {  # TOOL ARG...: run with stdout on /dev/full
 }
 
 tools=(eq-orbit eq-score eq-canon eq-uncanon eq-check eq-fit)
-for optional in eq-serve eq-dataset; do
-  command -v "$optional" >/dev/null && tools+=("$optional")
+for optional in eq-serve eq-dataset; do  # built only when their packages are there
+  if [ -n "${EQ_BIN:-}" ]; then
+    if [ -x "$EQ_BIN/$optional" ]; then tools+=("$optional"); fi
+  elif command -v "$optional" >/dev/null; then
+    tools+=("$optional")
+  fi
 done
 for tool in "${tools[@]}"; do
   full "$tool" --help

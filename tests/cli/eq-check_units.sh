@@ -1,6 +1,7 @@
 #!/bin/bash
 # eq-check policy compares every field type eq-uncanon maps, each in its unit (eq-check(1),
-# TOLERANCES), for every preset and a schema of the remaining types: on C4 and C8, a policy
+# TOLERANCES), for every preset, a schema of the remaining types, and a heatmap on the
+# non-square Ravens map (compared where it shows the map, not the canvas's fill): on C4 and C8, a policy
 # that follows the scene passes --raw and one blind to the turn fails it; wrapped, the blind one
 # passes (canonicalization makes it equivariant, world fields included, on the non-square
 # Ravens map too); a policy that counts its frames fails wrapped with --no-cache. Then eq-check
@@ -59,10 +60,11 @@ run() {  # EXPECTED NAME GROUP MODE VARIANT [extra eq-check options...]
   local expected=$1 name=$2 group=$3 mode=$4 variant=$5
   shift 5
   local scene=$tmp/square.ppm size="64 64"
-  [ "$name" = cliport ] && { scene=$tmp/ravens.ppm; size="32 64"; }
+  case $name in cliport | ravens-map) scene=$tmp/ravens.ppm; size="32 64" ;; esac
   local schema_args=()
   case $name in
     generic) schema_args=(-s "$generic") ;;
+    ravens-map) schema_args=(-f /m=map) ;;
     rlbench) schema_args=(--preset rlbench -s "$rlbench_calibration") ;;
     *) read -r -a schema_args <<<"$(schema_of "$name")" ;;
   esac
@@ -72,7 +74,7 @@ run() {  # EXPECTED NAME GROUP MODE VARIANT [extra eq-check options...]
   [ "$group" = C8 ] && tolerances=(--angle-tolerance 0.02 --map-tolerance 0.05)
   case $group/$name in C8/openvla-libero | C8/rt1) tolerances+=(--world-tolerance 0.005) ;; esac
   set +e
-  eq-check policy -g "$group" --stream --policy-format pnm "${schema_args[@]}" \
+  eq-check policy -g "$group" --stream --timeout 60 --policy-format pnm "${schema_args[@]}" \
     "${tolerances[@]}" $mode "$@" --json "$scene" -- "$python" "$policy" "$name" "$variant" $size \
     >"$tmp/out" 2>"$tmp/err"
   local status=$?
@@ -83,26 +85,47 @@ run() {  # EXPECTED NAME GROUP MODE VARIANT [extra eq-check options...]
     cat "$tmp/err" >&2
     fail "$name $group ${mode:-wrapped} $variant: exit $status, expected $expected"
   fi
-  "$python" - "$tmp/out" "$expected" "$name $group $mode $variant" <<'PY'
+  "$python" - "$tmp/out" "$expected" "$name" "${mode:-wrapped}" "$variant" <<'PY'
 import json, sys
 report = json.load(open(sys.argv[1]))
+expected, name, mode, variant = sys.argv[2:]
 fields = report["fields"]
-units = {f["unit"] for f in fields}
-assert fields and all(f["count"] > 0 for f in fields), (sys.argv[3], fields)
-beyond = [f["path"] + (" " + f.get("part", "")) for f in fields if f["beyond"] > 0]
-assert (not beyond) == (sys.argv[2] == "0"), (sys.argv[3], beyond)
-print(sys.argv[3], "units", sorted(units), "beyond", beyond)
+assert fields and all(f["count"] > 0 for f in fields), (sys.argv[2:], fields)
+beyond = {f["path"] + (" (" + f["part"] + ")" if "part" in f else "") for f in fields
+          if f["beyond"] > 0}
+assert (not beyond) == (expected == "0"), (sys.argv[2:], beyond)
+# The blind policy fails every field that turns, and only those: each field type is shown
+# to fail (the invariant slices and fixed orientations of "motion": "invariant" pass).
+chunk = lambda s: {"/actions/%d%s" % (t, s) for t in range(8)}
+blind = {
+    "cliport": {"/pose0/0", "/pose1/0", "/pick[0:2]"},
+    "openvla-libero": chunk("[0:3]") | chunk("[3:6]"),
+    "rt1": {"/world_vector", "/rotation_delta"},
+    "pusht": {"/action/%d" % t for t in range(4)},
+    "rlbench": {"/action[0:7] (position)", "/action[0:7] (orientation)"},
+    "generic": {"/p", "/v", "/a", "/yaw", "/R", "/aa", "/m"},
+    "ravens-map": {"/m"},
+}
+if mode == "--raw" and variant == "broken":
+    assert beyond == blind[name], (name, sorted(beyond), sorted(blind[name]))
+if variant == "counter":
+    assert beyond == {"/frames"}, (name, beyond)
 PY
 }
 
 for group in C4 C8; do
-  for name in cliport openvla-libero rt1 pusht rlbench generic; do
+  for name in cliport openvla-libero rt1 pusht rlbench generic ravens-map; do
     run 0 "$name" "$group" --raw good
     run 1 "$name" "$group" --raw broken
     run 0 "$name" "$group" "" broken
   done
   run 1 generic "$group" "" counter --no-cache -f /frames=invariant
   run 1 pusht "$group" "" counter --no-cache -f /frames=invariant
+done
+# A translation canonicalizer: the blind policy, wrapped, still passes in world units (the
+# canonical calibration does not move with the shift that centres each canonical image).
+for name in cliport pusht rlbench; do
+  run 0 "$name" C4 "" broken --translate mass
 done
 
 # Every unit was measured: the generic schema's report names them.

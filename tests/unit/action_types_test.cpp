@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "eq/action/field_type.hpp"
+#include "eq/action/map_field.hpp"
 #include "eq/action/schema.hpp"
 #include "eq/error.hpp"
 #include "eq/record.hpp"
@@ -267,10 +268,46 @@ TEST(ActionUnits, MapsAreComparedRelativeToTheExpectedRangeWithSlackWhenInterpol
   // neighbourhood's highest value (0) in a map of range 2.
   const char* far = "[[0, 0, 0, 0], [0, 0, 0, 2], [0, 0, 0, 0], [0, 0, 0, 0]]";
   EXPECT_DOUBLE_EQ(gap(far, peak, false), 1.0);
+  // Both ways: a peak that vanished is as wrong as one in the wrong place.
+  const char* flat = "[[0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]]";
+  EXPECT_DOUBLE_EQ(gap(flat, peak, false), 1.0);
+  EXPECT_DOUBLE_EQ(gap(flat, peak, true), 1.0);
   // A constant expected map has no range: the difference itself.
   EXPECT_DOUBLE_EQ(gap("[[0.5, 0.5]]", "[[0.25, 0.25]]", true), 0.25);
   // Channels (hwc) are compared one by one, against the range over all of them.
   EXPECT_DOUBLE_EQ(gap("[[[0, 1], [0, 4]]]", "[[[0, 0], [0, 4]]]", true), 0.25);
+}
+
+// A 2x3 frame moved one column right onto a 4x3 canvas covers columns 1 and 2; a half-pixel
+// move covers only the pixels bilinear sampling reads wholly from the frame.
+TEST(ActionUnits, MapCoverageMarksWhereTheSourceShows) {
+  const Affine2 move = Affine2::translation(1, 0);
+  const cv::Mat c = map_coverage(move, {2, 3}, {4, 3});
+  for (int y = 0; y < 3; ++y) {
+    EXPECT_EQ(c.at<uchar>(y, 0), 0);
+    EXPECT_EQ(c.at<uchar>(y, 1), 255);
+    EXPECT_EQ(c.at<uchar>(y, 2), 255);
+    EXPECT_EQ(c.at<uchar>(y, 3), 0);
+  }
+  const Affine2 half = Affine2::translation(0.5, 0);
+  const cv::Mat h = map_coverage(half, {2, 3}, {4, 3});
+  EXPECT_EQ(h.at<uchar>(0, 0), 0);
+  EXPECT_EQ(h.at<uchar>(0, 1), 255);  // source x 0.5
+  EXPECT_EQ(h.at<uchar>(0, 2), 0);    // source x 1.5: mixes the fill
+}
+
+TEST(ActionUnits, MapsAreComparedOnlyWhereTheCoverageSays) {
+  const Schema schema = Schema::from_shorthands({"/m=map"});
+  const Json found = Json::parse(R"({"m": [[0.5, 1, 0.5], [0.5, 0, 0.5]]})");
+  const Json expected = Json::parse(R"({"m": [[0, 1, 0], [0, 0, 0]]})");  // fill at the sides
+  EXPECT_DOUBLE_EQ(schema.compare(found, expected, Comparison{true})[0].distance, 0.5);
+  cv::Mat middle(2, 3, CV_8U, cv::Scalar(0));
+  middle.col(1).setTo(255);
+  EXPECT_DOUBLE_EQ(schema.compare(found, expected, Comparison{true, &middle})[0].distance, 0.0);
+  const Json wrong = Json::parse(R"({"m": [[0.5, 0, 0.5], [0.5, 1, 0.5]]})");
+  EXPECT_DOUBLE_EQ(schema.compare(wrong, expected, Comparison{true, &middle})[0].distance, 1.0);
+  const cv::Mat none(2, 3, CV_8U, cv::Scalar(0));
+  EXPECT_DOUBLE_EQ(schema.compare(wrong, expected, Comparison{true, &none})[0].distance, 0.0);
 }
 
 TEST(ActionFieldTypes, RegistryListsEveryType) {

@@ -24,7 +24,9 @@ TEST(CheckSubprocess, ProgramNamesTheScriptOfAnInterpreter) {
   EXPECT_EQ(program_name({"python3", "-m", "pkg.policy", "--x"}), "python3 -m pkg.policy");
   EXPECT_EQ(program_name({"sh", "-c", "exec ./policy"}), "sh");
   EXPECT_EQ(program_name({"bash", "run.sh"}), "bash run.sh");
-  EXPECT_EQ(program_name({"/usr/bin/env", "A=1", "node", "p.js"}), "/usr/bin/env node");
+  EXPECT_EQ(program_name({"/usr/bin/env", "A=1", "node", "p.js"}), "/usr/bin/env node p.js");
+  EXPECT_EQ(program_name({"env", "-i", "python3", "-u", "p.py"}), "env python3 p.py");
+  EXPECT_EQ(program_name({"python3", "-W", "ignore", "-X", "dev", "p.py"}), "python3 p.py");
   EXPECT_EQ(program_name({"perl", "-e", "print 1"}), "perl");
   EXPECT_EQ(program_name({"python3"}), "python3");
   EXPECT_EQ(program_name({"pythonista", "x"}), "pythonista");

@@ -61,6 +61,24 @@ TEST(CheckVerdict, WorldToleranceIsThePixelToleranceOnTheTable) {
   EXPECT_DOUBLE_EQ(tolerance_for(Unit::world, pusht, false), 512.0 / 96.0);
 }
 
+// The perspective presets' calibrations give directions, not lengths (one world unit per
+// pixel): an interpolated orbit needs a world tolerance from the user, an exact one does not.
+TEST(CheckVerdict, AnApproximateCalibrationHasNoDefaultWorldToleranceWhenInterpolated) {
+  Tolerances t;
+  t.world_approximation = "a perspective camera";
+  EXPECT_EQ(tolerance_for(Unit::world, t, true), 1e-6);
+  try {
+    tolerance_for(Unit::world, t, false);
+    FAIL() << "no error";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("give --world-tolerance"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(a perspective camera)"), std::string::npos) << e.what();
+  }
+  t.world = 0.01;
+  EXPECT_EQ(tolerance_for(Unit::world, t, false), 0.01);
+  EXPECT_EQ(tolerance_for(Unit::pixel, t, false), 1.0);  // other units are not concerned
+}
+
 TEST(CheckVerdict, MapToleranceIsAFractionOfTheRangeByExactness) {
   Tolerances t;
   EXPECT_EQ(tolerance_for(Unit::map, t, true), 1e-6);

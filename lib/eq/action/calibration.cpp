@@ -139,7 +139,9 @@ Affine2 Calibration::canonical_for(const TransformRecord& record) const {
   if (canonical) {
     return *canonical;
   }
-  return observation * record_canvas(record).placement().inverse();
+  // The canvas without the translation canonicalizer's shift: every canonical image is read
+  // with one calibration, whatever shift centred it (see calibration.hpp).
+  return observation * make_canvas(record.input_size, record.spec.canvas).placement().inverse();
 }
 
 double Calibration::pixel_size() const {

@@ -21,7 +21,10 @@
 // being the record's canvas offset (a 160 x 320 Ravens map padded to 320 x 320 sits at
 // (80, 0), and the canvas covers x in [0, 1]). The world map of an action is then the pixel map
 // conjugated by the two calibrations (frame_map.hpp), a rotation about the world point at the
-// canvas centre.
+// canvas centre. The placement is the canvas policy's, without a translation canonicalizer's
+// shift: canonical images are centred on their object, and one calibration reads them all, so
+// that two identical canonical images (of I and of a turned or moved I) give a policy the same
+// world; mapping back then takes the shift out with the record's from_canonical.
 
 #include <optional>
 #include <string>

@@ -29,8 +29,12 @@ namespace eq::action {
 // How two values are compared (FieldType::measure): on an exact orbit every element permutes
 // pixels, so maps must match pixel for pixel; on an interpolated one a map's value may come
 // from a pixel's 3x3 neighbourhood.
+// `coverage` (when given, and of a map's size) marks with non-zero the pixels where both maps
+// show their frames' content, not the fill a warp put where the source did not reach; maps
+// are compared there only (map_coverage in map_field.hpp).
 struct Comparison {
   bool exact = true;
+  const cv::Mat* coverage = nullptr;  // CV_8U
 };
 
 // One distance between two values of a field: `part` is empty for types measured by one

@@ -118,18 +118,24 @@ Json write_planes(const Planes& planes) {
 }
 
 // The largest amount by which `found` leaves the range of `expected` over each pixel's
-// (2 slack + 1)^2 neighbourhood (with slack 0: the largest |found - expected|).
-double map_difference(const cv::Mat& found, const cv::Mat& expected, int slack) {
+// (2 slack + 1)^2 neighbourhood (with slack 0: the largest |found - expected|), over the pixels
+// `coverage` marks (all when it is empty), neighbours included only when marked. One-sided:
+// the map distance takes it both ways.
+double map_difference(const cv::Mat& found, const cv::Mat& expected, int slack,
+                      const cv::Mat& coverage) {
+  const auto covered = [&](int y, int x) { return coverage.empty() || coverage.at<uchar>(y, x); };
   double worst = 0.0;
   for (int y = 0; y < expected.rows; ++y) {
     for (int x = 0; x < expected.cols; ++x) {
+      if (!covered(y, x))
+        continue;
       double low = expected.at<double>(y, x);
       double high = low;
       for (int dy = -slack; dy <= slack; ++dy) {
         for (int dx = -slack; dx <= slack; ++dx) {
           const int ny = y + dy;
           const int nx = x + dx;
-          if (ny < 0 || nx < 0 || ny >= expected.rows || nx >= expected.cols)
+          if (ny < 0 || nx < 0 || ny >= expected.rows || nx >= expected.cols || !covered(ny, nx))
             continue;
           low = std::min(low, expected.at<double>(ny, nx));
           high = std::max(high, expected.at<double>(ny, nx));
@@ -181,6 +187,10 @@ class MapType : public FieldType {
       throw Error(where + ": a map needs the sizes of both frames (a transform record)");
     }
     if (value.is_string()) {
+      if (!map.map_files) {
+        throw Error(where + ": a map given as a file (" + quote(value.get<std::string>()) +
+                    ") cannot be audited; eq-check compares maps given inline (nested arrays)");
+      }
       return apply_file(value.get<std::string>(), map, where);
     }
     Planes planes = read_planes(value, m_layout, where);
@@ -220,17 +230,32 @@ class MapType : public FieldType {
         found.channels[0].size() != expected.channels[0].size()) {
       throw Error(where + ": the two maps differ in shape");
     }
+    cv::Mat coverage;
+    if (how.coverage && how.coverage->size() == expected.channels[0].size())
+      coverage = *how.coverage;
     double low = 0.0;
     double high = 0.0;
+    bool seen = false;
     double worst = 0.0;
     for (std::size_t k = 0; k < found.channels.size(); ++k) {
       double plane_low = 0.0;
       double plane_high = 0.0;
-      cv::minMaxLoc(expected.channels[k], &plane_low, &plane_high);
-      low = k == 0 ? plane_low : std::min(low, plane_low);
-      high = k == 0 ? plane_high : std::max(high, plane_high);
-      worst = std::max(worst,
-                       map_difference(found.channels[k], expected.channels[k], how.exact ? 0 : 1));
+      if (!coverage.empty() && cv::countNonZero(coverage) == 0)
+        break;  // nothing to compare
+      if (coverage.empty()) {
+        cv::minMaxLoc(expected.channels[k], &plane_low, &plane_high);
+      } else {
+        cv::minMaxLoc(expected.channels[k], &plane_low, &plane_high, nullptr, nullptr, coverage);
+      }
+      low = seen ? std::min(low, plane_low) : plane_low;
+      high = seen ? std::max(high, plane_high) : plane_high;
+      seen = true;
+      // Both ways: a found value outside the expected neighbourhood (a peak in the wrong
+      // place), and an expected value outside the found one (a peak that vanished).
+      const int slack = how.exact ? 0 : 1;
+      worst =
+          std::max({worst, map_difference(found.channels[k], expected.channels[k], slack, coverage),
+                    map_difference(expected.channels[k], found.channels[k], slack, coverage)});
     }
     const double range = high > low ? high - low : 1.0;
     return {{"", Unit::map, worst / range}};
@@ -297,6 +322,23 @@ std::shared_ptr<const FieldType> parse_map_field(Attributes& attributes) {
 }
 
 }  // namespace
+
+cv::Mat map_coverage(const Affine2& source_to_destination, cv::Size source, cv::Size destination) {
+  const Affine2 back = source_to_destination.inverse();
+  constexpr double kSlack = 1e-9;
+  cv::Mat coverage(destination, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < destination.height; ++y) {
+    for (int x = 0; x < destination.width; ++x) {
+      const Eigen::Vector2d s = back.apply(Eigen::Vector2d(x, y));
+      coverage.at<uchar>(y, x) = s.x() >= -kSlack && s.y() >= -kSlack &&
+                                         s.x() <= source.width - 1 + kSlack &&
+                                         s.y() <= source.height - 1 + kSlack
+                                     ? 255
+                                     : 0;
+    }
+  }
+  return coverage;
+}
 
 FieldTypeInfo map_type() {
   return {"map",

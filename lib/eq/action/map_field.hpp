@@ -20,12 +20,23 @@
 // relative to the pick, which a global turn does not change, so they are not rolled. (A map
 // whose channels are absolute orientations would need a roll; that is not offered.)
 // distance(): the largest absolute difference of two nested maps of one shape; for paths,
-// 0 when equal, else 1 (the files are not read).
+// 0 when equal, else 1 (the files are not read). measure() is the audits' distance (unit.hpp):
+// relative to the expected map's range, with a pixel of slack on interpolated orbits, over
+// the pixels a Comparison's coverage marks.
+
+#include <opencv2/core.hpp>
 
 #include "eq/action/field_type.hpp"
+#include "eq/transform.hpp"
 
 namespace eq::action {
 
 FieldTypeInfo map_type();
+
+// Where a map warped through `source_to_destination` from a `source`-sized frame onto a
+// `destination`-sized one shows the source, not the fill: CV_8U, 255 at every destination
+// pixel whose source point lies in [0, W - 1] x [0, H - 1] (to 1e-9; so bilinear samples
+// mix no fill), else 0.
+cv::Mat map_coverage(const Affine2& source_to_destination, cv::Size source, cv::Size destination);
 
 }  // namespace eq::action

@@ -3,6 +3,7 @@
 #include <optional>
 
 #include "eq/action/calibration.hpp"
+#include "eq/action/map_field.hpp"
 #include "eq/check/action_marks.hpp"
 #include "eq/check/inputs.hpp"
 #include "eq/check/pipeline.hpp"
@@ -21,22 +22,31 @@ PolicyAuditor::PolicyAuditor(PolicyAuditOptions options, const action::Schema& s
                              Policy& policy, Scorer& scorer)
     : m_schema(schema), m_policy(policy), m_scorer(scorer) {
   m_audit.options = std::move(options);
-  if (const action::Calibration* calibration = m_schema.calibration())
+  for (const auto& f : m_schema.fields())
+    m_has_map = m_has_map || f.type == "map";
+  if (const action::Calibration* calibration = m_schema.calibration()) {
     m_audit.options.tolerances.world_per_pixel = calibration->pixel_size();
+    m_audit.options.tolerances.world_approximation = calibration->approximation;
+  }
   m_audit.scorer_name = m_scorer.name();
 }
 
 nlohmann::ordered_json PolicyAuditor::action_for(const cv::Mat& image, const OrbitSpec& spec,
                                                  const std::string& context, bool raw,
-                                                 const action::Calibration* calibration) {
+                                                 const action::Calibration* calibration,
+                                                 TransformRecord* canonical_record) {
   if (raw)
     return m_policy.act(image, context);
   const Canonicalized canonical =
       canonicalize_image(image, spec, m_scorer, m_audit.options.tie_tolerance);
+  if (canonical_record)
+    *canonical_record = canonical.record;
   const nlohmann::ordered_json action =
       m_policy.act(canonical.image, "the canonical image of " + context);
   try {
-    return m_schema.apply(action, action::frame_map_for(canonical.record, false, calibration));
+    action::FrameMap map = action::frame_map_for(canonical.record, false, calibration);
+    map.map_files = false;
+    return m_schema.apply(action, map);
   } catch (const Error& e) {
     throw Error("the policy's action for the canonical image of " + context + ": " + e.what());
   }
@@ -57,8 +67,9 @@ std::vector<SheetTile> PolicyAuditor::check_orbit(const cv::Mat& image, const Or
   const Group& group = orbit.group();
   const std::string name = quote(label);
   const action::Calibration* calibration = m_schema.calibration();
+  TransformRecord base_record;
   const nlohmann::ordered_json base =
-      action_for(image, options.spec, name + " as given", raw, calibration);
+      action_for(image, options.spec, name + " as given", raw, calibration, &base_record);
   const OrbitSpec turned = turned_spec(options.spec);
   // g . I itself: with a translation canonicalizer the orbit's elements are centred (and may
   // have lost pixels), so the turned inputs come from the input's own orbit.
@@ -80,17 +91,33 @@ std::vector<SheetTile> PolicyAuditor::check_orbit(const cv::Mat& image, const Or
   std::vector<SheetTile> tiles;
   for (int g = 0; g < orbit.size(); ++g) {
     const std::string context = name + " turned by element " + describe_element(group, g);
+    TransformRecord found_record;
     const nlohmann::ordered_json found =
         action_for(inputs.element(g), turned, context, raw,
-                   turned_calibration ? &*turned_calibration : nullptr);
+                   turned_calibration ? &*turned_calibration : nullptr, &found_record);
     nlohmann::ordered_json expected;
     std::vector<action::FieldDistance> distances;
     try {
       const TransformRecord element = make_record(inputs.spec(), inputs.canvas(), g);
-      expected = m_schema.apply(
-          base, action::frame_map_for(element, true,
-                                      element_calibration ? &*element_calibration : nullptr));
-      distances = m_schema.compare(found, expected, action::Comparison{exact});
+      action::FrameMap map = action::frame_map_for(
+          element, true, element_calibration ? &*element_calibration : nullptr);
+      map.map_files = false;
+      expected = m_schema.apply(base, map);
+      // Maps are compared where both show content: the input's footprint on the canvas, and
+      // wrapped, the canonical frames' footprints mapped back (not the fill of the warps).
+      cv::Mat coverage;
+      if (m_has_map) {
+        coverage =
+            action::map_coverage(element.to_canonical, element.input_size, element.canonical_size);
+        if (!raw) {
+          coverage &= action::map_coverage(element.to_canonical * base_record.from_canonical,
+                                           base_record.canonical_size, element.canonical_size);
+          coverage &= action::map_coverage(found_record.from_canonical, found_record.canonical_size,
+                                           element.canonical_size);
+        }
+      }
+      distances = m_schema.compare(found, expected,
+                                   action::Comparison{exact, m_has_map ? &coverage : nullptr});
     } catch (const Error& e) {
       throw Error("comparing the actions for " + context + ": " + e.what());
     }

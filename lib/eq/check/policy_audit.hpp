@@ -75,15 +75,18 @@ class PolicyAuditor {
  private:
   // P(image) (raw), or W(image): the canonical action mapped back with the calibration of
   // `image`'s frame (null when the schema has none).
+  // `canonical_record`, when given, receives W's transform record (not with `raw`).
   nlohmann::ordered_json action_for(const cv::Mat& image, const OrbitSpec& spec,
                                     const std::string& context, bool raw,
-                                    const action::Calibration* calibration);
+                                    const action::Calibration* calibration,
+                                    TransformRecord* canonical_record = nullptr);
   // Checks (and with `counted`, records) every element of the orbit in one mode; returns the
   // row of the contact sheet.
   std::vector<SheetTile> check_orbit(const cv::Mat& image, const Orbit& orbit,
                                      const std::string& label, bool raw, bool counted);
   FieldStatistics& field(const action::FieldDistance& distance);
 
+  bool m_has_map = false;  // the schema has a map field: coverage is computed for it
   PolicyAudit m_audit;
   const action::Schema& m_schema;
   Policy& m_policy;

@@ -107,8 +107,9 @@ class RecordChecker {
     action::Json expected;
     std::vector<action::FieldDistance> distances;
     try {
-      expected = m_schema.apply(canonical,
-                                action::frame_map_for(transform, false, m_schema.calibration()));
+      action::FrameMap map = action::frame_map_for(transform, false, m_schema.calibration());
+      map.map_files = false;
+      expected = m_schema.apply(canonical, map);
     } catch (const Error& e) {
       throw Unreadable{std::string("its \"canonical_action\": ") + e.what()};
     }
@@ -203,8 +204,10 @@ RunsAudit run_runs_audit(const std::string& path, const RunsAuditOptions& option
         "the runs check needs an action schema: --preset NAME, -s SCHEMA or -f POINTER=TYPE");
   RunsAudit audit;
   audit.options = options;
-  if (const action::Calibration* calibration = schema.calibration())
+  if (const action::Calibration* calibration = schema.calibration()) {
     audit.options.tolerances.world_per_pixel = calibration->pixel_size();
+    audit.options.tolerances.world_approximation = calibration->approximation;
+  }
   audit.scorer_name = scorer.name();
   std::map<std::string, std::size_t> index;
   RecordChecker checker(path, audit.options, schema, scorer, audit.fields, index);

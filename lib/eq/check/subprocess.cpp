@@ -1,7 +1,5 @@
 #include "eq/check/subprocess.hpp"
 
-#include <algorithm>
-
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -120,11 +118,10 @@ std::vector<char*> pointers(std::vector<std::string>& strings) {
 std::string program_name(const std::vector<std::string>& argv) {
   const std::string& program = argv.at(0);
   std::string base = program.substr(program.find_last_of('/') + 1);
-  const std::size_t digits = base.find_first_of("0123456789");
-  if (base.compare(0, 6, "python") == 0 && digits == 6)
+  if (base.compare(0, 6, "python") == 0 && base.find_first_of("0123456789") == 6)
     base = "python";  // python3, python3.11
-  static const char* const kInterpreters[] = {"python", "sh",   "bash",    "dash",  "zsh", "perl",
-                                              "ruby",   "node", "Rscript", "julia", "lua", "env"};
+  static const char* const kInterpreters[] = {"python", "sh",   "bash", "dash",    "zsh",   "perl",
+                                              "ruby",   "node", "env",  "Rscript", "julia", "lua"};
   if (std::find(std::begin(kInterpreters), std::end(kInterpreters), base) ==
       std::end(kInterpreters))
     return program;
@@ -134,8 +131,19 @@ std::string program_name(const std::vector<std::string>& argv) {
       return program;
     if (arg == "-m" && i + 1 < argv.size())
       return program + " -m " + argv[i + 1];
-    if (!arg.empty() && arg[0] != '-' && (base != "env" || arg.find('=') == std::string::npos))
-      return program + " " + arg;
+    if (base == "python" && (arg == "-W" || arg == "-X")) {
+      ++i;  // an option with a value
+      continue;
+    }
+    if (arg.empty() || arg[0] == '-')
+      continue;
+    if (base == "env") {
+      if (arg.find('=') != std::string::npos)
+        continue;  // NAME=VALUE
+      return program + " " +
+             program_name({argv.begin() + static_cast<std::ptrdiff_t>(i), argv.end()});
+    }
+    return program + " " + arg;
   }
   return program;
 }

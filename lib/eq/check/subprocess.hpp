@@ -66,9 +66,10 @@ std::string stderr_says(const std::string& first_line);
 
 // The program `argv` runs, for messages: argv[0], and when argv[0] is an interpreter (python*,
 // sh, bash, dash, zsh, perl, ruby, node, Rscript, julia, lua, env) also the script it runs,
-// its first argument that is not an option ("/usr/bin/python3 policy.py"), or the module of
-// "-m NAME"; after "-c" or "-e" (code on the command line) argv[0] alone. `argv` must not be
-// empty.
+// its first argument that is not an option ("/usr/bin/python3 policy.py"; python's -W and -X
+// take a value), or the module of "-m NAME"; after "-c" or "-e" (code on the command line)
+// argv[0] alone; env names the program it runs, past NAME=VALUE ("env python3 p.py"). `argv`
+// must not be empty.
 std::string program_name(const std::vector<std::string>& argv);
 
 // The pieces run_process() is made of, for a child that lives longer (stream_process.hpp).

@@ -22,6 +22,12 @@ double tolerance_for(action::Unit unit, const Tolerances& tolerances, bool exact
     case action::Unit::world:
       if (tolerances.world)
         return *tolerances.world;
+      if (!exact && !tolerances.world_approximation.empty()) {
+        throw UsageError(
+            "the calibration is approximate (" + tolerances.world_approximation +
+            "), so its pixel size is no length: give --world-tolerance for the world fields of "
+            "an interpolated orbit");
+      }
       return std::max(kMinimumWorldTolerance, pixels * tolerances.world_per_pixel);
     case action::Unit::map:
       return tolerances.map.value_or(exact ? kExactMapTolerance : kInexactMapTolerance);

@@ -9,6 +9,9 @@
 //   degree  the same, converted;
 //   world   --world-tolerance, in the calibration's world unit: by default the pixel tolerance
 //           times the calibration's pixel size (a pixel's width on the table), at least 1e-6;
+//           with an approximate calibration (the perspective presets, whose pixel-to-world map
+//           gives directions only) an interpolated orbit has no default: tolerance_for throws
+//           eq::UsageError asking for --world-tolerance;
 //   none    --invariant-tolerance (default 0: invariant fields must be equal);
 //   map     --map-tolerance, a fraction of the expected map's value range: by default 1e-6 on
 //           exact orbits and 0.1 on interpolated ones (where values may also move by a pixel).
@@ -34,9 +37,10 @@ inline constexpr double kDefaultImageTolerance = 1.0;
 struct Tolerances {
   std::optional<double> pixels;  // none: the default for the orbit (see above)
   double angle_radians = kDefaultAngleTolerance;
-  std::optional<double> world;   // none: from the pixel tolerance (see above)
-  double world_per_pixel = 1.0;  // the calibration's pixel size (Calibration::pixel_size)
-  std::optional<double> map;     // none: the default for the orbit
+  std::optional<double> world;      // none: from the pixel tolerance (see above)
+  double world_per_pixel = 1.0;     // the calibration's pixel size (Calibration::pixel_size)
+  std::string world_approximation;  // why the calibration is approximate; empty when exact
+  std::optional<double> map;        // none: the default for the orbit
   double invariant = 0.0;
 };
 

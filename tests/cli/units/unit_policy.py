@@ -5,8 +5,8 @@ per line on stdout (eq-check policy --stream --policy-format pnm).
 It finds a red and a green blob (intensity-weighted centroids c1, c2, so that they move with
 the image under any turn, interpolated or not) and answers the action of one schema from them:
   good     every field follows the scene: positions at c1, directions along d = c2 - c1
-  broken   the same, but every world, orientation, pixel-vector and map field is the fixed
-           value a policy that ignores the turn would print (an offset along +x, no turn)
+  broken   the same, but every field is what a policy that ignores the turn would print:
+           positions 3 pixels right of c1, directions along +x, no turn, a mirrored map
   counter  good, plus the number of frames seen so far in an invariant field (not a function
            of the image: fails any audit run with --no-cache)
 
@@ -36,6 +36,7 @@ CALIBRATION = {
     "pusht": [[512 / 96, 0, 256 / 96], [0, 512 / 96, 256 / 96]],
     "rlbench": [[0.01, 0, -0.32], [0, -0.01, 0.32]],
     "generic": [[0.01, 0, -0.32], [0, -0.01, 0.32]],
+    "ravens-map": [[0.003125, 0, 0.25], [0, 0.003125, -0.5]],
 }[SCHEMA]
 Q01 = [-0.5, -0.4, -0.3, -0.6, -0.5, -0.2]  # openvla-libero bounds, as in the test's stats file
 Q99 = [0.5, 0.6, 0.3, 0.4, 0.5, 0.2]
@@ -88,7 +89,9 @@ def act(image, frames):
     u = dw / np.linalg.norm(dw)
     yaw = math.atan2(dw[1], dw[0])
     good = VARIANT != "broken"
-    if not good:  # what a policy blind to the turn prints: fixed directions
+    if not good:  # what a policy blind to the turn prints: fixed offsets and directions
+        c1 = c1 + np.array([3.0, 0.0])
+        p1 = to_world(c1, offset)
         u = np.array([1.0, 0.0])
         dw = u * np.linalg.norm(dw)
         yaw = 0.0
@@ -113,6 +116,9 @@ def act(image, frames):
         action = {"action": [list(p1 + 0.25 * t * dw) for t in range(4)]}
     elif SCHEMA == "rlbench":
         action = {"action": [p1[0], p1[1], 0.8] + quaternion_z(yaw)}
+    elif SCHEMA == "ravens-map":  # a heatmap with a background where the canvas has fill
+        heat = 0.5 + image[:, :, 0] / 510.0
+        action = {"m": (heat if good else heat[:, ::-1]).tolist()}
     else:  # generic: the types no preset has
         red_map = image[:, :, 0] / 255.0
         action = {"p": list(c1), "v": list(d if good else np.array([np.linalg.norm(d), 0.0])),
