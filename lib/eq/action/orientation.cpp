@@ -313,14 +313,9 @@ class PoseType : public FieldType {
   }
 
   double distance(const Json& a, const Json& b, const std::string& where) const override {
-    const Parts pa = split(a, where);
-    const Parts pb = split(b, where);
-    double sum = 0.0;
-    for (std::size_t i = 0; i < 3; ++i) {
-      sum += (pa.position[i] - pb.position[i]) * (pa.position[i] - pb.position[i]);
-    }
     // Position and angle in one number: metres (or the world's unit) plus radians.
-    return std::sqrt(sum) + m_format.distance(pa.orientation, pb.orientation);
+    const std::vector<Measure> parts = measure(a, b, where, Comparison{});
+    return parts[0].distance + parts[1].distance;
   }
 
   // The audit's distances: the position in world units and the orientation in radians (or
