@@ -1,7 +1,7 @@
 #!/bin/bash
 # pickplace.sh: the pick-and-place benchmark as `make demo` runs it (--small: 10
-# demonstrations; C4, C8 and C16 with the built-in and fitted scorers, augmentation by each
-# group), with fewer scenes to stay short in CI (30 per set instead of 50, 3 per test angle
+# demonstrations; C4, C8 and C16 with the built-in, the fitted and the external block scorer,
+# augmentation by each group), with fewer scenes to stay short in CI (30 per set instead of 50, 3 per test angle
 # instead of 6; 2 min 16 s of CPU here, 3 min 40 s wall on the loaded machine), end to end: it
 # must run, write its tables, results.json (every rate inside its 95 % interval) and its four
 # PNG pictures, and eq-check must find the wrapped policy equivariant. The success rates
@@ -35,5 +35,7 @@ for c in cells:
         sys.exit("pickplace.sh: a rate outside its interval: %s" % c)
 if len(r["sweep"]["angles_deg"]) != 25 or not r["residual_turn"]:
     sys.exit("pickplace.sh: the sweep or the residual turns are missing")
+if not any(m.startswith("block-") for m in r["success_percent"]):
+    sys.exit("pickplace.sh: the block scorer's rows are missing")
 print("pickplace.sh: %d rates, each inside its 95 %% interval; 4 pictures written" % len(cells))
 PY

@@ -22,11 +22,16 @@ base scenes, turned. Every rate comes with its 95 % Wilson interval. Methods:
                 (moments) or a scorer fitted by eq-fit on upright scenes for that group
                 (fitted); groups other than C4 are run with --disk-mask (fitted with it too),
                 so that every element, the identity included, sees the same disk of the table
+  block-GROUP   the same, wrapped with a task-specific scorer written outside eq-tools:
+                block_scorer.py scores each element of eq-orbit's stream by where the block's
+                L points in the height map, and eq-canon takes its scores (--scores); the
+                demonstrations go through eq-canon -t and eq-uncanon --inverse
 
 For each wrapped row it also measures the residual turn on the unseen-any set: how far the
 canonical pose of a turned scene is from the canonical pose of the same scene unturned (the turn
-the canonicalizer leaves for the policy to absorb; 0 for a perfect canonicalizer of C4 turns, at
-most 180/N degrees for CN at any angle when it is consistent). Then success against the test
+the canonicalizer leaves for the policy to absorb; 0 for a perfect canonicalizer of C4 turns;
+for CN at any angle, a consistent canonicalizer leaves less than one step, 360/N degrees, with
+a triangular distribution: median abs 0.29 and 90th percentile 0.68 of a step). Then success against the test
 angle (0 to 360 degrees in steps of 15, K scenes each) for raw, augmented, and the best wrapped
 rows with each scorer (and the augmentation by their group).
 
@@ -206,14 +211,28 @@ def residual_turns(seen_scenes, seen_records, turned_scenes, turned_records):
 class Method:
     """One row: a policy model and how it is run on a frame stream."""
 
-    def __init__(self, name, out, examples, group=None, scorer_args=None):
+    def __init__(self, name, out, examples, group=None, scorer_args=None, scores_program=None):
         self.name, self.out, self.examples = name, out, examples
         self.group, self.scorer_args = group, scorer_args
+        self.scores_program = scores_program  # argv of a scorer of eq-orbit's PAM stream
         self.model = None
 
     @property
     def wrapped(self):
-        return self.scorer_args is not None
+        return self.scorer_args is not None or self.scores_program is not None
+
+    def scoring(self, name, stream, cpu=None):
+        """eq-canon's scoring options for `stream`: the scorer's, or --scores FILE, FILE written
+        by the external scorer from eq-orbit's stream of the frames' orbits."""
+        if self.scores_program is None:
+            return self.scorer_args
+        orbits = run([tool("eq-orbit"), *orbit_args(self.group), "-o", "pam"], stdin=stream,
+                     cpu=cpu)
+        path = os.path.join(self.out, "%s-%s.scores.jsonl" % (name, self.name))
+        with open(path + ".tmp", "wb") as f:
+            f.write(run(self.scores_program, stdin=orbits, cpu=cpu))
+        os.replace(path + ".tmp", path)
+        return ["--scores", path]
 
     def train(self, tag, demo_pngs, demo_actions):
         if not self.wrapped:
@@ -231,7 +250,18 @@ class Method:
 
     def canonical_demos(self, tag, demo_pngs, demo_actions):
         """The demonstrations, images and actions, canonicalized in eq-canon's record mode (the
-        paper's training set-up)."""
+        paper's training set-up); with an external scorer, eq-canon -t on the images and
+        eq-uncanon --inverse on the actions (--records takes no --scores)."""
+        if self.scores_program is not None:
+            stream = b"".join(demo_pngs)
+            records = os.path.join(self.out, "demos-%s-%s.records.jsonl" % (self.name, tag))
+            canon = run([tool("eq-canon"), *orbit_args(self.group),
+                         *self.scoring("demos-" + tag, stream), "-t", records], stdin=stream)
+            lines = "".join(json.dumps(a) + "\n" for a in demo_actions).encode()
+            mapped = run([tool("eq-uncanon"), "--inverse", "-t", records, "-s", SCHEMA],
+                         stdin=lines)
+            return (policy.read_png_stream(canon),
+                    [json.loads(x) for x in mapped.decode().splitlines()])
         folder = os.path.join(self.out, "demos-%s-%s" % (self.name, tag))
         canon_folder = os.path.join(self.out, "canon-%s-%s" % (self.name, tag))
         os.makedirs(folder, exist_ok=True)
@@ -265,8 +295,8 @@ class Method:
             lines = run(act, stdin=stream, cpu=cpu)
             return [json.loads(x) for x in lines.decode().splitlines()], None, sum(cpu)
         records = os.path.join(self.out, "%s-%s.records.jsonl" % (test_name, self.name))
-        canon = run([tool("eq-canon"), *orbit_args(self.group), *self.scorer_args, "-t",
-                     records], stdin=stream, cpu=cpu)
+        canon = run([tool("eq-canon"), *orbit_args(self.group),
+                     *self.scoring(test_name, stream, cpu), "-t", records], stdin=stream, cpu=cpu)
         canon_actions = run(act, stdin=canon, cpu=cpu)
         mapped = run([tool("eq-uncanon"), "-t", records, "-s", SCHEMA], stdin=canon_actions,
                      cpu=cpu)
@@ -471,11 +501,17 @@ def main():
     else:
         print("(eq-fit is not built: the fitted-scorer rows are left out)")
 
+    block = {g: [sys.executable, os.path.join(HERE, "block_scorer.py"), str(group_order(g))]
+             for g in groups}
+    scorer_names = list(scorers) + ["block"]
+
     def methods_for():
         ms = [Method("raw", args.out, 0), Method("augmented", args.out, 0, group="C4")]
         ms += [Method("augmented-" + g, args.out, 0, group=g) for g in groups if g != "C4"]
         ms += [Method("%s-%s" % (s, g), args.out, 0, group=g, scorer_args=scorers[s][g])
                for s in scorers for g in groups]
+        ms += [Method("block-" + g, args.out, 0, group=g, scores_program=block[g])
+               for g in groups]
         return ms
 
     names = [m.name for m in methods_for()]
@@ -556,13 +592,13 @@ def main():
     row = lambda m: table[m][str(n_chart)]
     sweep_names = ["raw", "augmented"]
     best = {}
-    for s in scorers:
+    for s in scorer_names:
         best[s] = max(("%s-%s" % (s, g) for g in groups),
                       key=lambda m: (row(m)["unseen-any"]["rate"], row(m)["seen"]["rate"]))
         g = best[s].split("-", 1)[1]
         if g != "C4" and "augmented-" + g not in sweep_names:
             sweep_names.append("augmented-" + g)
-    sweep_names += [best[s] for s in scorers]
+    sweep_names += [best[s] for s in scorer_names]
     sweep = None
     if args.angle_tests > 0:
         by_name = {m.name: m for m in chart_methods}
@@ -602,7 +638,8 @@ def main():
         residual_chart(residuals, os.path.join(args.out, "residuals.png"))
 
     # A few unseen-any episodes, raw policy against the best wrapped row.
-    wrapped_name = best.get("fitted", best["moments"])
+    wrapped_name = max(best.values(), key=lambda m: (row(m)["unseen-any"]["rate"],
+                                                     row(m)["seen"]["rate"]))
     raw_acts = runs[("raw", n_chart, "unseen-any")][0]
     wrapped_acts = runs[(wrapped_name, n_chart, "unseen-any")][0]
     test_scenes, test_pngs = tests["unseen-any"]
@@ -631,7 +668,7 @@ def main():
         return 2
     claims_hold = status == 0
     if args.check:
-        for m in [x for x in names if x.split("-")[0] in scorers]:
+        for m in [x for x in names if x.split("-")[0] in scorer_names]:
             if abs(row(m)["seen"]["rate"] - row(m)["unseen-90"]["rate"]) > args.within:
                 print("check: %s: unseen-90 is not within %g points of seen" % (m, args.within))
                 claims_hold = False

@@ -14,6 +14,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import benchmark  # noqa: E402
+import block_scorer  # noqa: E402
 import task  # noqa: E402
 
 
@@ -214,6 +215,82 @@ class Statistics(unittest.TestCase):
         self.assertAlmostEqual(r[0], 10.0)
         r = benchmark.residual_turns([s], [record(0)], [turned], [record(-100)])
         self.assertAlmostEqual(r[0], 0.0)
+
+
+def block_only(yaw_deg, xy=(64.0, 64.0)):
+    """An RGBA frame whose height map holds the block alone (colours flat), at yaw_deg."""
+    image = np.zeros((task.SIZE, task.SIZE, 4), np.uint8)
+    mask = task._l_mask(xy, math.radians(yaw_deg), 1.0)
+    image[..., 3] = np.rint(task.BLOCK_HEIGHT * mask).astype(np.uint8)
+    return image
+
+
+def pam(image):
+    h, w, d = image.shape
+    return (b"P7\nWIDTH %d\nHEIGHT %d\nDEPTH %d\nMAXVAL 255\nTUPLTYPE RGB_ALPHA\nENDHDR\n"
+            % (w, h, d)) + image.tobytes()
+
+
+class BlockScorer(unittest.TestCase):
+    # By hand: the L's four unit cells centred at (0,0), (1,0), (2,0), (0,1) (object frame, v
+    # up) have their centroid at (0.75, 0.25); about it the third moment sum d |d|^2 of the cell
+    # centres is (0.75, 0.25), and a full square adds c / 3 per cell, which sums to 0. So at yaw
+    # 0 the moment points 18.43 degrees above +x, and its cosine to "up" is 0.25 / |(0.75,
+    # 0.25)| = 0.3162; at yaw t, sin(18.43 degrees + t).
+    def test_the_score_is_where_the_l_points_by_hand(self):
+        base = math.degrees(math.atan2(0.25, 0.75))
+        for yaw in (0.0, 30.0, 90.0, 200.0):
+            self.assertAlmostEqual(block_scorer.score(block_only(yaw)),
+                                   math.sin(math.radians(base + yaw)), delta=0.01, msg=yaw)
+
+    def test_a_quarter_turn_turns_the_moment(self):
+        image = block_only(37.0, (50.0, 70.0))
+        a = block_scorer.score(image)
+        b = block_scorer.score(np.ascontiguousarray(np.rot90(image)))  # CCW as displayed
+        # cos(t + 90) = -sin(t): a^2 + b^2 = 1, and the turned moment points further round.
+        self.assertAlmostEqual(a * a + b * b, 1.0, places=9)
+        c = block_scorer.score(np.ascontiguousarray(np.rot90(image, 2)))
+        self.assertAlmostEqual(c, -a, places=9)
+
+    def test_the_mat_and_the_table_do_not_count(self):
+        image = block_only(10.0)
+        with_mat = image.copy()
+        with_mat[..., 3] = np.maximum(image[..., 3], np.rint(
+            task.FIXTURE_HEIGHT * task._l_mask((30.0, 30.0), 1.0, task.FIXTURE_SCALE)).astype(np.uint8))
+        with_mat[..., :3] = 200
+        self.assertEqual(block_scorer.score(image), block_scorer.score(with_mat))
+        self.assertEqual(block_scorer.score(np.zeros_like(image)), 0.0)
+
+    def test_a_stream_of_orbits_gives_one_line_per_frame(self):
+        import io
+        import json
+        frames = [block_only(y) for y in (0.0, 90.0, 180.0, 270.0)]
+        stdin = io.BytesIO(b"".join(pam(f) for f in frames))
+        stdout = io.StringIO()
+        old = sys.argv, sys.stdin, sys.stdout
+        sys.argv = ["block_scorer.py", "2"]
+        sys.stdin = io.TextIOWrapper(stdin)
+        sys.stdout = stdout
+        try:
+            block_scorer.main()
+        finally:
+            sys.argv, sys.stdin, sys.stdout = old
+        lines = [json.loads(x)["scores"] for x in stdout.getvalue().splitlines()]
+        self.assertEqual(len(lines), 2)
+        self.assertEqual(lines[0], [block_scorer.score(frames[0]), block_scorer.score(frames[1])])
+
+    def test_an_orbit_cut_short_is_an_error(self):
+        import io
+        stdin = io.BytesIO(pam(block_only(0.0)))
+        old = sys.argv, sys.stdin
+        sys.argv = ["block_scorer.py", "2"]
+        sys.stdin = io.TextIOWrapper(stdin)
+        try:
+            with self.assertRaises(SystemExit) as raised:
+                block_scorer.main()
+        finally:
+            sys.argv, sys.stdin = old
+        self.assertIn("inside an orbit", str(raised.exception))
 
 
 if __name__ == "__main__":
