@@ -66,20 +66,31 @@ std::string http_upstream_failure(const httplib::Result& result, const std::stri
 // idle client or makes one, and gives it back when the exchange succeeded, so there are at most
 // as many connections as requests served at once. A client whose exchange failed is dropped
 // with its socket. httplib::Client itself checks before each request that the server has not
-// closed the idle socket meanwhile (uvicorn closes idle ones after 5 s), and reconnects.
+// closed the idle socket meanwhile (uvicorn closes idle ones after 5 s), and reconnects; but a
+// server can close it in the instant between that check and the request (the keep-alive race),
+// which fails the exchange before any answer arrives: such a request is sent once more, on a
+// new connection (upstream_exchange below).
 class HttpUpstreamPool {
  public:
   explicit HttpUpstreamPool(const HttpFrontOptions& options) : m_options(options) {}
 
-  std::unique_ptr<httplib::Client> take() {
+  // An idle client if there is one (`reused` true), else a new one.
+  std::unique_ptr<httplib::Client> take(bool& reused) {
     {
       const std::lock_guard<std::mutex> lock(m_mutex);
       if (!m_idle.empty()) {
         std::unique_ptr<httplib::Client> client = std::move(m_idle.back());
         m_idle.pop_back();
+        reused = true;
         return client;
       }
     }
+    reused = false;
+    return make_client();
+  }
+
+  // A client with a connection of its own, never one of the idle ones.
+  std::unique_ptr<httplib::Client> make_client() const {
     auto client = std::make_unique<httplib::Client>(m_options.upstream);
     time_t sec = 0;
     time_t usec = 0;
@@ -118,6 +129,31 @@ struct HttpFront::Impl {
   Impl(HttpFrontOptions o, const OpenvlaStep& s, StepLog* l)
       : options(std::move(o)), step(s), log(l) {}
 
+  // POSTs `body` to the upstream on a pooled connection and leaves in `client` the client
+  // that made the last attempt. A failure to send, or a connection closed before any answer,
+  // on a connection that was reused from the pool, and sooner than the timeout, is the
+  // keep-alive race: the request is sent once more on a new connection. A failure on a new
+  // connection, a refused connection and a timeout are not retried (the policy servers' /act
+  // is a stateless inference: a request the server had read and then dropped is safe to send
+  // again).
+  httplib::Result upstream_exchange(const std::string& path, const std::string& body,
+                                    std::unique_ptr<httplib::Client>& client) {
+    using Clock = std::chrono::steady_clock;
+    bool reused = false;
+    client = upstreams.take(reused);
+    const Clock::time_point sent = Clock::now();
+    httplib::Result result = client->Post(path, body, "application/json");
+    if (result || !reused)
+      return result;
+    const httplib::Error error = result.error();
+    const double waited = std::chrono::duration<double>(Clock::now() - sent).count();
+    if ((error != httplib::Error::Read && error != httplib::Error::Write) ||
+        waited >= 0.9 * options.upstream_timeout)
+      return result;
+    client = upstreams.make_client();
+    return client->Post(path, body, "application/json");
+  }
+
   void error_answer(httplib::Response& res, const httplib::Request& req, ProtocolError::Kind kind,
                     const std::string& message) {
     warn(req.method + " " + req.path + " from " + http_client_name(req) + ": " + message);
@@ -140,9 +176,8 @@ struct HttpFront::Impl {
       return error_answer(res, req, e.kind(), e.what());
     }
     const Clock::duration preparing = Clock::now() - start;
-    std::unique_ptr<httplib::Client> client = upstreams.take();
-    const httplib::Result result =
-        client->Post(req.path, prepared.upstream_body, "application/json");
+    std::unique_ptr<httplib::Client> client;
+    const httplib::Result result = upstream_exchange(req.path, prepared.upstream_body, client);
     if (!result) {
       return error_answer(
           res, req, ProtocolError::Kind::upstream,
