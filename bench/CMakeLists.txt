@@ -5,3 +5,5 @@ target_link_libraries(eq_bench PRIVATE eqlib eq_warnings benchmark::benchmark_ma
 # The decode-plus-encode floor of the whole-pipeline benchmarks (bench/run.sh).
 add_executable(eq_floor floor.cpp)
 target_link_libraries(eq_floor PRIVATE eqlib eq_warnings)
+# bench/torch_load_bench.cpp's default model, a test fixture.
+target_compile_definitions(eq_bench PRIVATE EQ_BENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -213,6 +213,20 @@ PY
         "$(awk -v a="$ts" -v b="$tms" 'BEGIN {print a / b}')" "$load" "$tload" "$timport"
     done
   done
+  # The load, apart (bench/torch_load_bench.cpp, in one process): libtorch (the plug-in's
+  # dlopen, once per process) against Python's import torch, and one model, the plug-in loaded
+  # (torch::jit::load, eval, freeze) against torch.jit.load of the same file.
+  if [ -x "$build/bench/eq_bench" ]; then
+    for net in e2c4_64 e2c8_64; do
+      read -r _ timport _ tload _ _ < <("$py" "$here/group_cnn.py" time "$work/group/one.pam" "$work/group/$net.pt" "$work/group/$net.json" 1 2>/dev/null)
+      EQ_BENCH_TORCHSCRIPT=$work/group/$net.pt "$build/bench/eq_bench" --benchmark_filter=Torch \
+        --benchmark_format=csv 2>/dev/null >"$work/load.csv" || true
+      plugin_ms=$(awk -F, '/BM_TorchPluginLoad/ {printf "%.0f", $3}' "$work/load.csv")  # in ms
+      model_ms=$(awk -F, '/BM_TorchScriptModelLoad/ {printf "%.1f", $3}' "$work/load.csv")
+      printf '%-30s libtorch %s ms (import torch %.0f ms); model %s ms (torch.jit.load %.1f ms)\n' \
+        "load apart, $net" "${plugin_ms:-?}" "$timport" "${model_ms:-?}" "$tload"
+    done
+  fi
 fi
 
 echo
