@@ -162,7 +162,9 @@ fi
 # Group networks (issue 15): the e2cnn-like network of bench/group_cnn.py (three 5x5 layers of
 # 8 regular fields, C4 and C8), fed at 64x64 and at the 224x224 canvas, one forward pass of the
 # canvas per frame. Per-frame milliseconds, start-up and load excluded: eq-score's are
-# (time of N frames - time of 1 frame) / (N - 1), whole processes; group_cnn.py time's are the
+# (time of N frames - time of 1 frame) / (N - 1), whole processes (N = 120 at 64x64, 36 at the
+# canvas: libtorch's load varies by 0.1 to 0.3 s between processes here, which 12 frames of the
+# canvas did not outweigh: one such run gave 78 ms for a 34 ms frame); group_cnn.py time's are the
 # median over frames of canvas + pre-processing + forward pass, decoding excluded, with torch
 # (torch.jit.load of the same .pt file) and cv2.dnn (the same .onnx file). "-j 2" is two
 # eq-score workers of one intra-op thread each (2 frames at once; ms per frame of throughput)
@@ -186,7 +188,7 @@ while pos < len(data):
     end += int(head[b"WIDTH"]) * int(head[b"HEIGHT"]) * int(head[b"DEPTH"])
     frames.append(data[pos:end])
     pos = end
-for name, n in (("one", 1), ("many64", 120), ("many224", 12)):
+for name, n in (("one", 1), ("many64", 120), ("many224", 36)):
     with open(f"{sys.argv[2]}/{name}.pam", "wb") as f:
         f.write(b"".join((frames * 24)[:n]))
 PY
@@ -194,7 +196,7 @@ PY
   base1=$(median_seconds "'$score' '$work/group/one.pam'")
   for net in e2c4_64 e2c8_64 e2c4_canvas e2c8_canvas; do
     many=$work/group/$([ "${net#*_}" = 64 ] && echo many64 || echo many224).pam
-    n=$([ "${net#*_}" = 64 ] && echo 120 || echo 12)
+    n=$([ "${net#*_}" = 64 ] && echo 120 || echo 36)
     g=C${net:3:1}
     for j in 1 2; do
       eq_ms() {  # SCORER: per-frame ms of eq-score -j $j

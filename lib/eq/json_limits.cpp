@@ -63,29 +63,31 @@ std::string read_json_text(std::istream& in, const std::string& source, const Js
   return text;
 }
 
-bool read_json_line(std::istream& in, std::string& line, const std::string& source,
-                    const JsonLimits& limits) {
-  line.clear();
-  std::istream::sentry ok(in, true);
-  if (!ok) {
-    check_read(in, source);
-    return false;
+// nlohmann's message from "parse error ..." on, or after its "[json.exception...] " tag.
+std::string json_parse_problem(const std::string& what) {
+  auto pos = what.find("parse error");
+  if (pos == std::string::npos && what.find("] ") != std::string::npos)
+    pos = what.find("] ") + 2;
+  return pos == std::string::npos ? what : what.substr(pos);
+}
+
+template <class Json>
+Json parse_checked(std::string_view text, const std::string& source) {
+  check_json_limits(text, source);
+  try {
+    return Json::parse(text);
+  } catch (const typename Json::exception& e) {  // parse_error, or out_of_range for 1e999
+    throw Error(source + " is not valid JSON: " + json_parse_problem(e.what()));
   }
-  std::streambuf* buffer = in.rdbuf();
-  for (bool first = true;; first = false) {
-    const int c = buffer->sbumpc();
-    if (c == std::char_traits<char>::eof()) {
-      in.setstate(first ? std::ios::eofbit | std::ios::failbit : std::ios::eofbit);
-      return !first;  // a last line without '\n' counts; nothing at all is the end
-    }
-    if (c == '\n') {
-      return true;
-    }
-    if (line.size() == limits.max_bytes) {
-      too_long(source, limits);
-    }
-    line.push_back(static_cast<char>(c));
-  }
+}
+
+nlohmann::json parse_json_document(std::string_view text, const std::string& source) {
+  return parse_checked<nlohmann::json>(text, source);
+}
+
+nlohmann::ordered_json parse_ordered_json_document(std::string_view text,
+                                                   const std::string& source) {
+  return parse_checked<nlohmann::ordered_json>(text, source);
 }
 
 }  // namespace eq

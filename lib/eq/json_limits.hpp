@@ -9,13 +9,18 @@
 //   depth  at most kMaxJsonDepth nested arrays and objects (64; a transform record needs 3,
 //          an action schema 4);
 //   size   at most kMaxJsonBytes bytes in one document (64 MiB; a record is about 1 KiB).
-// Reading is bounded too: read_json_text() and read_json_line() stop at the size limit instead
-// of reading a huge input into memory first. Every refusal is an eq::Error naming the source:
+// Reading is bounded too: read_json_text() stops at the size limit instead of reading a huge
+// input into memory first, and JSON Lines are read by io::LineReader (io/line_reader.hpp), which
+// refuses a line at the limit before it holds the rest. parse_json_document() is the one parser
+// of a JSON text: the limits, then nlohmann's parse. Every refusal is an eq::Error naming the
+// source:
 //   "'x.json' line 3 nests arrays and objects deeper than 64 levels (at byte 65)"
 //   "'x.json' is longer than the limit of 67108864 bytes of JSON"
+//   "'x.json' is not valid JSON: parse error at line 1, column 3: ..."
 
 #include <cstddef>
 #include <istream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
@@ -40,10 +45,11 @@ void check_json_limits(std::string_view text, const std::string& source,
 std::string read_json_text(std::istream& in, const std::string& source,
                            const JsonLimits& limits = {});
 
-// Reads one line of `in` into `line` (without its '\n'), at most limits.max_bytes bytes; false
-// at the end of the input. Throws eq::Error naming `source` when the line is longer (without
-// reading the rest of it into memory), or when reading fails.
-bool read_json_line(std::istream& in, std::string& line, const std::string& source,
-                    const JsonLimits& limits = {});
+// check_json_limits(), then one JSON document parsed from `text`, as nlohmann::json or (keys
+// in the order written) nlohmann::ordered_json. Throws eq::Error "SOURCE is not valid JSON:
+// parse error at ..." (or "number overflow parsing '1e999'") naming `source`.
+nlohmann::json parse_json_document(std::string_view text, const std::string& source);
+nlohmann::ordered_json parse_ordered_json_document(std::string_view text,
+                                                   const std::string& source);
 
 }  // namespace eq

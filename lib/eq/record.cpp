@@ -232,18 +232,8 @@ TransformRecord record_from_json(const json& j) {
   return r;
 }
 
-json parse_json(const std::string& text_in, const std::string& source) {
-  check_json_limits(text_in, source);
-  try {
-    return json::parse(text_in);
-  } catch (const json::exception& e) {  // parse_error, or out_of_range for 1e999
-    std::string what = e.what();
-    auto pos = what.find("parse error");
-    if (pos == std::string::npos && what.find("] ") != std::string::npos)
-      pos = what.find("] ") + 2;
-    throw Error(source +
-                " is not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
-  }
+json parse_json(const std::string& text, const std::string& source) {
+  return parse_json_document(text, source);
 }
 
 TransformRecord read_record_file(const std::string& path) {

@@ -17,6 +17,13 @@ for group in C1 C2 C4 D1 D2 D4; do
 done
 cat "$tmp/out"
 grep -q "^$scenes/scene-a.png  *96x96  *8  *0  *0  *0  " "$tmp/out" || fail "no row for scene-a.png"
+# The report says what the turned copies were: turns of the canvas, or with --translate turns
+# of the whole input.
+sed -n 2p "$tmp/out" | grep -qxF "g . I: the canvas of I turned by g (not I turned before placement)" ||
+  fail "no line saying what g . I was: $(sed -n 2p "$tmp/out")"
+eq-check canon -g C4 --translate mass "$scenes/scene-a.png" >"$tmp/translated" || fail "--translate"
+sed -n 2p "$tmp/translated" | grep -qxF "g . I: the whole input I turned by g (not its centred canvas)" ||
+  fail "--translate: $(sed -n 2p "$tmp/translated")"
 
 # The canvas policies and the disk mask keep exact groups exact.
 eq-check canon -g C4 --canvas keep "$scenes/scene-c.png" >/dev/null || fail "keep canvas"
@@ -35,6 +42,7 @@ assert image["elements"] == 8 and image["exact"] is True, image
 assert image["invariance_failures"] == 0 and image["consistency_failures"] == 0, image
 assert image["min_margin"] > 0 and image["failures"] == [], image
 assert r["summary"]["elements"] == 8, r
+assert r["copies"] == "canvas", r["copies"]
 PY
 
 # A frame stream (two concatenated PNGs) on stdin: one row per frame, labelled -#1 and -#2.

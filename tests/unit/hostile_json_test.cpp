@@ -89,29 +89,6 @@ TEST(HostileJson, NumberOverflowIsAnInputError) {
             "the action is not valid JSON: number overflow parsing '-1e999'");
 }
 
-TEST(HostileJson, ReadJsonLineIsBounded) {
-  std::istringstream in("ab\n\ncdef\nlast");
-  std::string line;
-  const JsonLimits limits{64, 4};
-  ASSERT_TRUE(read_json_line(in, line, "x", limits));
-  EXPECT_EQ(line, "ab");
-  ASSERT_TRUE(read_json_line(in, line, "x", limits));
-  EXPECT_EQ(line, "");
-  ASSERT_TRUE(read_json_line(in, line, "x", limits));
-  EXPECT_EQ(line, "cdef");
-  ASSERT_TRUE(read_json_line(in, line, "x", limits));
-  EXPECT_EQ(line, "last");
-  EXPECT_FALSE(read_json_line(in, line, "x", limits));
-  std::istringstream empty("");
-  EXPECT_FALSE(read_json_line(empty, line, "x", limits));
-
-  std::istringstream longer("12345" + std::string(1000, '6') + "\nnext\n");
-  EXPECT_EQ(error_of([&] { read_json_line(longer, line, "'a' line 1", limits); }),
-            "'a' line 1 is longer than the limit of 4 bytes of JSON");
-  // It stopped at the limit: the rest of the line was never read into memory.
-  EXPECT_EQ(longer.tellg(), std::streampos(5));
-}
-
 TEST(HostileJson, ReadJsonTextIsBounded) {
   std::istringstream small(std::string(100, 'x'));
   EXPECT_EQ(read_json_text(small, "x", {64, 100}).size(), 100u);

@@ -1,11 +1,15 @@
 // The properties of conventions section 4 on real photographs, with g . I made by the oracle
 // (never by the library): invariance canon(g.I) == canon(I) byte for byte and consistency
 // g_est(g.I) == g * g_est(I) for the exact groups, on 8-bit, 16-bit, float and 4-channel
-// images, square and not; and measured tolerances for the approximate group C8.
+// images, square and not; and measured tolerances for the approximate group C8. The exact
+// groups are also tested on generated images, which need no optional package (the photographs
+// are python3-skimage's; without it those tests are skipped, the generated ones still run).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <opencv2/imgproc.hpp>
 
 #include "eq/canon.hpp"
@@ -20,17 +24,80 @@ struct TestImage {
   cv::Mat image;
 };
 
-// Every photograph at a few sizes (square and not, odd and even), in every depth.
-std::vector<TestImage> property_images() {
+// A source of test images: its name, and its 8-bit image at any size.
+struct ImageSource {
+  std::string name;
+  std::function<cv::Mat(cv::Size)> at;
+};
+
+std::vector<ImageSource> photo_sources() {
+  std::vector<ImageSource> out;
+  for (const std::string& name : test::photo_names())
+    out.push_back({name, [name](cv::Size size) { return test::photo_sized(name, size); }});
+  return out;
+}
+
+// A seeded 8-bit BGR image of `size` that needs no file: per channel a gradient of its own
+// direction, four Gaussian blobs of seeded centre, radius and brightness, and noise of
+// standard deviation 6 levels. Like a photograph it has no symmetry, so the moments scorer's
+// choices are clear; unlike a resized photograph it has detail at every size, 1x1 included.
+cv::Mat generated_image(cv::Size size, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  const double w = size.width;
+  const double h = size.height;
+  double gradient[3][2];
+  double blob[4][6];  // centre x, centre y (fractions), radius (fraction of the side), 3 levels
+  for (auto& g : gradient) {
+    g[0] = rng.uniform(-60.0, 60.0);
+    g[1] = rng.uniform(-60.0, 60.0);
+  }
+  for (auto& b : blob) {
+    b[0] = rng.uniform(0.0, 1.0);
+    b[1] = rng.uniform(0.0, 1.0);
+    b[2] = rng.uniform(0.08, 0.35);
+    for (int c = 0; c < 3; ++c)
+      b[3 + c] = rng.uniform(-90.0, 110.0);
+  }
+  cv::Mat out(size, CV_8UC3);
+  const double side = std::max(w, h);
+  for (int y = 0; y < size.height; ++y) {
+    for (int x = 0; x < size.width; ++x) {
+      const double u = (x + 0.5) / w;
+      const double v = (y + 0.5) / h;
+      for (int c = 0; c < 3; ++c) {
+        double level = 120 + gradient[c][0] * (u - 0.5) + gradient[c][1] * (v - 0.5);
+        for (const auto& b : blob) {
+          const double dx = (u - b[0]) * w / side;
+          const double dy = (v - b[1]) * h / side;
+          level += b[3 + c] * std::exp(-(dx * dx + dy * dy) / (2 * b[2] * b[2]));
+        }
+        level += rng.gaussian(6.0);
+        out.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<unsigned char>(level);
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<ImageSource> generated_sources() {
+  std::vector<ImageSource> out;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    out.push_back({"generated-" + std::to_string(seed),
+                   [seed](cv::Size size) { return generated_image(size, seed); }});
+  }
+  return out;
+}
+
+// Every image of `sources` at a few sizes (square and not, odd and even), in every depth.
+std::vector<TestImage> property_images(const std::vector<ImageSource>& sources) {
   std::vector<TestImage> out;
-  const std::vector<std::string> photos = test::photo_names();
   const cv::Size sizes[] = {{33, 33}, {24, 24}, {41, 29}, {29, 40}};
-  for (std::size_t p = 0; p < photos.size(); ++p) {
+  for (std::size_t p = 0; p < sources.size(); ++p) {
     for (cv::Size size : sizes) {
-      const cv::Mat u8 = test::photo_sized(photos[p], size);
-      const cv::Mat height = test::photo_sized(photos[(p + 1) % photos.size()], size);
+      const cv::Mat u8 = sources[p].at(size);
+      const cv::Mat height = sources[(p + 1) % sources.size()].at(size);
       const std::string base =
-          photos[p] + " " + std::to_string(size.width) + "x" + std::to_string(size.height);
+          sources[p].name + " " + std::to_string(size.width) + "x" + std::to_string(size.height);
       out.push_back({base + " u8", u8});
       out.push_back({base + " u16", test::to_u16(u8)});
       out.push_back({base + " f32", test::to_f32(u8)});
@@ -39,11 +106,11 @@ std::vector<TestImage> property_images() {
     }
   }
   // The sizes of the geometry sweeps, once each.
-  const std::string first = photos.empty() ? "" : photos.front();
+  const std::string first = sources.empty() ? "" : sources.front().name;
   for (cv::Size size : test::odd_sizes()) {
     if (first.empty())
       break;
-    const cv::Mat u8 = test::photo_sized(first, size);
+    const cv::Mat u8 = sources.front().at(size);
     out.push_back(
         {first + " " + std::to_string(size.width) + "x" + std::to_string(size.height), u8});
     out.push_back({first + " f32 " + std::to_string(size.width) + "x" + std::to_string(size.height),
@@ -85,15 +152,13 @@ void check_exact_properties(const TestImage& t, const OrbitSpec& spec, Tally& ta
   }
 }
 
-TEST(Properties, ExactGroupsOnPhotographs) {
-  if (!test::have_skimage())
-    GTEST_SKIP() << "python3-skimage's photographs are not installed";
-  const std::vector<TestImage> images = property_images();
+void expect_exact_groups_hold(const std::vector<TestImage>& images) {
+  ASSERT_FALSE(images.empty());
   for (const char* group : {"C1", "C2", "C4", "D1", "D2", "D4"}) {
     Tally tally;
     for (const TestImage& t : images)
       check_exact_properties(t, test::make_spec(group), tally);
-    // Photographs are not symmetric: consistency is checked on nearly all of them.
+    // The images are not symmetric: consistency is checked on nearly all of them.
     std::printf("[ measured ] %s: %d images, %d ambiguous\n", group, tally.checked,
                 tally.ambiguous);
     if (std::string(group) != "C1") {
@@ -102,11 +167,8 @@ TEST(Properties, ExactGroupsOnPhotographs) {
   }
 }
 
-// A fill value, and the disk mask, on the exact groups.
-TEST(Properties, ExactGroupsWithFillAndDiskMask) {
-  if (!test::have_skimage())
-    GTEST_SKIP() << "python3-skimage's photographs are not installed";
-  const std::vector<TestImage> images = property_images();
+void expect_fill_and_disk_mask_hold(const std::vector<TestImage>& images) {
+  ASSERT_FALSE(images.empty());
   for (const char* group : {"C4", "D4"}) {
     Tally tally;
     for (std::size_t k = 0; k < images.size(); k += 3) {
@@ -116,6 +178,27 @@ TEST(Properties, ExactGroupsWithFillAndDiskMask) {
     }
     EXPECT_LE(tally.ambiguous * 50, tally.checked) << group;
   }
+}
+
+TEST(Properties, ExactGroupsOnPhotographs) {
+  if (!test::have_skimage())
+    GTEST_SKIP() << "python3-skimage's photographs are not installed";
+  expect_exact_groups_hold(property_images(photo_sources()));
+}
+
+TEST(Properties, ExactGroupsOnGeneratedImages) {
+  expect_exact_groups_hold(property_images(generated_sources()));
+}
+
+// A fill value, and the disk mask, on the exact groups.
+TEST(Properties, ExactGroupsWithFillAndDiskMask) {
+  if (!test::have_skimage())
+    GTEST_SKIP() << "python3-skimage's photographs are not installed";
+  expect_fill_and_disk_mask_hold(property_images(photo_sources()));
+}
+
+TEST(Properties, ExactGroupsWithFillAndDiskMaskOnGeneratedImages) {
+  expect_fill_and_disk_mask_hold(property_images(generated_sources()));
 }
 
 // C8 is approximate: 45-degree elements interpolate. g . I for those is made by cv::warpAffine

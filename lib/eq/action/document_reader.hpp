@@ -16,6 +16,7 @@
 
 #include "eq/action/json.hpp"
 #include "eq/io/line_reader.hpp"
+#include "eq/json_limits.hpp"
 
 namespace eq::action {
 
@@ -50,7 +51,7 @@ class DocumentReader {
       m_mode = Mode::lines;
   }
 
-  static constexpr std::size_t kMaxBytes = 64u << 20;
+  static constexpr std::size_t kMaxBytes = kMaxJsonBytes;
 
  private:
   enum class Mode { undecided, lines, document, done };

@@ -15,18 +15,7 @@ std::string show(const Json& value) {
 }
 
 Json parse_document(const std::string& text, const std::string& source) {
-  check_json_limits(text, source);
-  try {
-    return Json::parse(text);
-  } catch (const Json::exception& e) {  // parse_error, or out_of_range for 1e999
-    const std::string what = e.what();
-    auto pos = what.find("parse error");
-    if (pos == std::string::npos && what.find("] ") != std::string::npos) {
-      pos = what.find("] ") + 2;
-    }
-    throw Error(source +
-                " is not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
-  }
+  return parse_ordered_json_document(text, source);
 }
 
 std::string dump_line(const Json& value) {

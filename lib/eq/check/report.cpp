@@ -62,6 +62,11 @@ std::string tolerance_text(const FieldStatistics& f) {
   return format_number(f.min_tolerance()) + ".." + format_number(f.max_tolerance());
 }
 
+// What the turned copies g . I of an audit were: canon_audit.hpp.
+std::string canon_copies(const OrbitSpec& spec) {
+  return spec.translation != Translation::none ? "input" : "canvas";
+}
+
 std::vector<double> all_margins(const CanonAudit& audit) {
   std::vector<double> margins;
   for (const auto& r : audit.images)
@@ -221,6 +226,11 @@ json margins_json(const std::vector<double>& margins, double tie_tolerance) {
 void print_report(const CanonAudit& audit, std::ostream& out) {
   const OrbitSpec& spec = audit.options.spec;
   out << "eq-check canon: " << spec_summary(spec, audit.scorer_name) << "\n";
+  if (canon_copies(spec) == "canvas") {
+    out << "g . I: the canvas of I turned by g (not I turned before placement)\n";
+  } else {
+    out << "g . I: the whole input I turned by g (not its centred canvas)\n";
+  }
   Table table;
   table.row({"image", "size", "elements", "invariance", "consistency", "ambiguous", "min-margin",
              "max-diff"});
@@ -342,6 +352,7 @@ json to_json(const CanonAudit& audit) {
           {"canvas", to_string(spec.canvas)},
           {"disk_mask", spec.disk_mask},
           {"translation", to_string(spec.translation)},
+          {"copies", canon_copies(spec)},
           {"image_tolerance", audit.options.image_tolerance},
           {"images", images},
           {"margins", margins_json(all_margins(audit), audit.options.tie_tolerance)},

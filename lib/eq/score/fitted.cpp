@@ -9,6 +9,7 @@
 #include "eq/cli.hpp"
 #include "eq/error.hpp"
 #include "eq/io/atomic_file.hpp"
+#include "eq/json_limits.hpp"
 #include "eq/record.hpp"
 
 namespace eq {
@@ -16,7 +17,7 @@ namespace {
 
 using json = nlohmann::json;
 
-constexpr std::size_t kMaxModelBytes = 64u << 20;
+constexpr std::size_t kMaxModelBytes = kMaxJsonBytes;
 
 const json& member(const json& object, const char* key, const std::string& source) {
   const auto it = object.find(key);
