@@ -20,8 +20,8 @@ namespace {
 const std::vector<std::string> kChecks = {"canon", "policy", "scorer", "runs"};
 
 template <typename Audit>
-void print(const Audit& audit, bool json) {
-  if (json) {
+void print(const Audit& audit, bool as_json) {
+  if (as_json) {
     write_json_line(to_json(audit));
   } else {
     print_report(audit, std::cout);

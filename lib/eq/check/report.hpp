@@ -1,5 +1,7 @@
 #pragma once
-// The audits' reports: a table plus a summary line for people, or one JSON document.
+// The audits' reports: a table plus a summary line for people, or one JSON document. One
+// source per audit (canon_report.cpp, policy_report.cpp, scorer_report.cpp, runs_report.cpp);
+// what they share is in report_format.hpp.
 //
 // Text (stdout): a header line naming the check, one table row per image (canon) or per action
 // field (policy), for canon the distribution of margins (margins.hpp: quantiles and a decade
