@@ -15,7 +15,6 @@
 #include <string>
 
 #include "eq/error.hpp"
-#include "eq/io/plugin_loader.hpp"
 #include "eq/score/torch_plugin.hpp"
 
 namespace {

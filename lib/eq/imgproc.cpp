@@ -1,7 +1,7 @@
 #include "eq/imgproc.hpp"
 
 #include "eq/error.hpp"
-#include "eq/io/plugin_loader.hpp"
+#include "eq/plugin_library.hpp"
 
 namespace eq {
 namespace {
@@ -23,7 +23,7 @@ void check(int status, const plugin::ImgprocMessage& message, const std::string&
 }  // namespace
 
 ImgprocPlugin load_imgproc_plugin(const std::vector<std::string>& folders) {
-  const io::PluginLibrary library = io::open_plugin(
+  const PluginLibrary library = open_plugin(
       kImgprocPluginName, "imgproc", "eq_imgproc_abi_version", plugin::kImgprocAbiVersion,
       {"eq_imgproc_warp_affine", "eq_imgproc_resize", "eq_imgproc_cvt_color"}, folders);
   ImgprocPlugin plugin;
@@ -40,7 +40,7 @@ ImgprocPlugin load_imgproc_plugin(const std::vector<std::string>& folders) {
 }
 
 const ImgprocPlugin& imgproc_plugin() {
-  static const ImgprocPlugin plugin = load_imgproc_plugin(io::plugin_search_path());
+  static const ImgprocPlugin plugin = load_imgproc_plugin(plugin_search_path());
   return plugin;
 }
 

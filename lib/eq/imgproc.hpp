@@ -3,7 +3,7 @@
 // (eq/plugin/imgproc_abi.hpp), which is loaded with dlopen on the first call: a tool whose
 // frames only take right-angle turns neither links nor loads opencv_imgproc.
 //
-// The plug-in is searched for like the other plug-ins (eq/io/plugin_loader.hpp) and loaded once
+// The plug-in is searched for like the other plug-ins (eq/plugin_library.hpp) and loaded once
 // per process, thread-safely. Each operation is the OpenCV call it names, with the same results;
 // each throws eq::Error when the plug-in is missing ("cannot turn an image by 45 degrees: the
 // imgproc plug-in eq_imgproc.so was not found (searched: ...)") or OpenCV fails.
@@ -20,7 +20,7 @@ constexpr const char* kImgprocPluginName = "eq_imgproc.so";
 
 struct ImgprocPlugin {
   std::string path;     // the file loaded; empty when none was
-  std::string problem;  // when none was: why (see eq::io::PluginLibrary::problem)
+  std::string problem;  // when none was: why (see eq::PluginLibrary::problem)
   plugin::ImgprocWarpAffineFn warp_affine = nullptr;
   plugin::ImgprocResizeFn resize = nullptr;
   plugin::ImgprocCvtColorFn cvt_color = nullptr;
@@ -30,7 +30,7 @@ struct ImgprocPlugin {
 
 // Looks for eq_imgproc.so in `folders` and loads the first that works.
 ImgprocPlugin load_imgproc_plugin(const std::vector<std::string>& folders);
-// The process's plug-in: load_imgproc_plugin(io::plugin_search_path()) on the first call.
+// The process's plug-in: load_imgproc_plugin(plugin_search_path()) on the first call.
 const ImgprocPlugin& imgproc_plugin();
 
 // cv::warpAffine(src, out, map, size, interpolation, BORDER_CONSTANT, Scalar::all(fill)), `map`

@@ -11,7 +11,7 @@
 #include "eq/io/codec.hpp"
 #include "eq/io/frame_reader.hpp"
 #include "eq/io/frame_writer.hpp"
-#include "eq/io/plugin_loader.hpp"
+#include "eq/io/imgcodecs_plugin.hpp"
 #include "test_support.hpp"
 
 #include "io_support.hpp"

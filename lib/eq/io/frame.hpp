@@ -14,7 +14,7 @@
 // Netpbm samples with a maxval other than 255 or 65535 are scaled to the full range of their
 // depth (maxval < 256: 8-bit, else 16-bit), v * 255 / maxval rounded, as netpbm reads them.
 // Any other format (TIFF, BMP, WebP, ...) is decoded through OpenCV's imgcodecs, reached via a
-// plug-in loaded only when such a file is met (plugin_loader.hpp), and is written as png (or
+// plug-in loaded only when such a file is met (imgcodecs_plugin.hpp), and is written as png (or
 // pfm for float).
 //
 // Streams (conventions section 6): concatenated PNG and netpbm frames are self-delimiting; a

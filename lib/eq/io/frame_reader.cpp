@@ -5,9 +5,9 @@
 
 #include "eq/error.hpp"
 #include "eq/io/codec.hpp"
+#include "eq/io/imgcodecs_plugin.hpp"
 #include "eq/io/jpeg.hpp"
 #include "eq/io/netpbm.hpp"
-#include "eq/io/plugin_loader.hpp"
 #include "eq/io/png.hpp"
 
 namespace eq::io {

@@ -12,7 +12,7 @@
 //           each scan), then the frame is decoded natively; bytes after the last JPEG frame
 //           that start no frame are that file's trailer and are ignored, as decoders do;
 //   other   any other format (TIFF, BMP, WebP, ...): the frame is the rest of the input,
-//           decoded through the imgcodecs plug-in (plugin_loader.hpp).
+//           decoded through the imgcodecs plug-in (imgcodecs_plugin.hpp).
 // No frame is read past its end, and the next frame's magic is looked at only when the caller
 // asks for the next frame, so in a closed loop frame n is returned before frame n + 1 is sent
 // (man eq(7), CLOSED LOOP).

@@ -4,7 +4,7 @@
 // The tools do not link OpenCV's imgcodecs: it loads about 140 shared libraries and costs
 // 150-220 ms of start-up (shared/reference/platform-notes.md). Formats eq-tools does not decode
 // itself (TIFF, BMP, WebP, OpenEXR, ...) reach imgcodecs through this plug-in, which
-// eq/io/plugin_loader.hpp loads with dlopen on first use. The plug-in and the program link the
+// eq/io/imgcodecs_plugin.hpp loads with dlopen on first use. The plug-in and the program link the
 // same libopencv_core, so a cv::Mat crosses the boundary as it is. The functions never throw.
 
 #include <cstddef>

@@ -1,14 +1,14 @@
 #include "eq/score/dnn_plugin.hpp"
 
 #include "eq/error.hpp"
-#include "eq/io/plugin_loader.hpp"
+#include "eq/plugin_library.hpp"
 
 namespace eq {
 
 DnnPlugin load_dnn_plugin(const std::vector<std::string>& folders) {
-  const io::PluginLibrary library =
-      io::open_plugin(kDnnPluginName, "dnn", "eq_dnn_abi_version", plugin::kDnnAbiVersion,
-                      {"eq_dnn_load", "eq_dnn_forward", "eq_dnn_free"}, folders);
+  const PluginLibrary library =
+      open_plugin(kDnnPluginName, "dnn", "eq_dnn_abi_version", plugin::kDnnAbiVersion,
+                  {"eq_dnn_load", "eq_dnn_forward", "eq_dnn_free"}, folders);
   DnnPlugin plugin;
   plugin.path = library.path;
   plugin.problem = library.problem;
@@ -21,7 +21,7 @@ DnnPlugin load_dnn_plugin(const std::vector<std::string>& folders) {
 }
 
 const DnnPlugin& dnn_plugin() {
-  static const DnnPlugin plugin = load_dnn_plugin(io::plugin_search_path());
+  static const DnnPlugin plugin = load_dnn_plugin(plugin_search_path());
   return plugin;
 }
 

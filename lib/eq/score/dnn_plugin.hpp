@@ -3,7 +3,7 @@
 // (eq/plugin/dnn_abi.hpp), which is loaded with dlopen on first use: a tool that runs no network
 // neither links nor loads opencv_dnn.
 //
-// The plug-in is searched for like the imgcodecs plug-in (eq/io/plugin_loader.hpp) and loaded
+// The plug-in is searched for like the imgcodecs plug-in (eq/plugin_library.hpp) and loaded
 // once per process, thread-safely.
 
 #include <cstdint>
@@ -19,7 +19,7 @@ constexpr const char* kDnnPluginName = "eq_dnn.so";
 
 struct DnnPlugin {
   std::string path;     // the file loaded; empty when none was
-  std::string problem;  // when none was: why (see eq::io::PluginLibrary::problem)
+  std::string problem;  // when none was: why (see eq::PluginLibrary::problem)
   plugin::DnnLoadFn load = nullptr;
   plugin::DnnForwardFn forward = nullptr;
   plugin::DnnFreeFn free = nullptr;
@@ -29,7 +29,7 @@ struct DnnPlugin {
 
 // Looks for eq_dnn.so in `folders` and loads the first that works.
 DnnPlugin load_dnn_plugin(const std::vector<std::string>& folders);
-// The process's plug-in: load_dnn_plugin(io::plugin_search_path()) on the first call.
+// The process's plug-in: load_dnn_plugin(plugin_search_path()) on the first call.
 const DnnPlugin& dnn_plugin();
 
 // A float tensor, row-major, batch first.

@@ -1,14 +1,14 @@
 #include "eq/score/torch_plugin.hpp"
 
 #include "eq/error.hpp"
-#include "eq/io/plugin_loader.hpp"
+#include "eq/plugin_library.hpp"
 
 namespace eq {
 
 TorchPlugin load_torch_plugin(const std::vector<std::string>& folders) {
-  const io::PluginLibrary library = io::open_plugin(
-      kTorchPluginName, "TorchScript", "eq_torch_abi_version", plugin::kTorchAbiVersion,
-      {"eq_torch_load", "eq_torch_forward", "eq_torch_free"}, folders);
+  const PluginLibrary library =
+      open_plugin(kTorchPluginName, "TorchScript", "eq_torch_abi_version", plugin::kTorchAbiVersion,
+                  {"eq_torch_load", "eq_torch_forward", "eq_torch_free"}, folders);
   TorchPlugin plugin;
   plugin.path = library.path;
   plugin.problem = library.problem;
@@ -21,7 +21,7 @@ TorchPlugin load_torch_plugin(const std::vector<std::string>& folders) {
 }
 
 const TorchPlugin& torch_plugin() {
-  static const TorchPlugin plugin = load_torch_plugin(io::plugin_search_path());
+  static const TorchPlugin plugin = load_torch_plugin(plugin_search_path());
   return plugin;
 }
 

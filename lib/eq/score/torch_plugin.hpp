@@ -3,7 +3,7 @@
 // (eq/plugin/torch_abi.hpp), which is loaded with dlopen on first use: a tool that runs no
 // TorchScript model neither links nor loads libtorch (about 285 shared libraries).
 //
-// The plug-in is searched for like the others (eq/io/plugin_loader.hpp) and loaded once per
+// The plug-in is searched for like the others (eq/plugin_library.hpp) and loaded once per
 // process, thread-safely. It is optional at build time (no libtorch, or the sanitizer build): a
 // torchscript: scorer then fails with the loader's "was not found" message.
 
@@ -20,7 +20,7 @@ constexpr const char* kTorchPluginName = "eq_torch.so";
 
 struct TorchPlugin {
   std::string path;     // the file loaded; empty when none was
-  std::string problem;  // when none was: why (see eq::io::PluginLibrary::problem)
+  std::string problem;  // when none was: why (see eq::PluginLibrary::problem)
   plugin::TorchLoadFn load = nullptr;
   plugin::TorchForwardFn forward = nullptr;
   plugin::TorchFreeFn free = nullptr;
@@ -30,7 +30,7 @@ struct TorchPlugin {
 
 // Looks for eq_torch.so in `folders` and loads the first that works.
 TorchPlugin load_torch_plugin(const std::vector<std::string>& folders);
-// The process's plug-in: load_torch_plugin(io::plugin_search_path()) on the first call.
+// The process's plug-in: load_torch_plugin(plugin_search_path()) on the first call.
 const TorchPlugin& torch_plugin();
 
 // One TorchScript module (torch.jit.script or torch.jit.trace, saved by torch.jit.save).
