@@ -63,6 +63,8 @@ std::string read_json_text(std::istream& in, const std::string& source, const Js
   return text;
 }
 
+namespace {
+
 // nlohmann's message from "parse error ..." on, or after its "[json.exception...] " tag.
 std::string json_parse_problem(const std::string& what) {
   auto pos = what.find("parse error");
@@ -80,6 +82,8 @@ Json parse_checked(std::string_view text, const std::string& source) {
     throw Error(source + " is not valid JSON: " + json_parse_problem(e.what()));
   }
 }
+
+}  // namespace
 
 nlohmann::json parse_json_document(std::string_view text, const std::string& source) {
   return parse_checked<nlohmann::json>(text, source);
