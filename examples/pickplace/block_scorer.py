@@ -17,11 +17,12 @@ way the L points. A frame without a block scores 0 everywhere (a tie: eq-canon t
 Usage: eq-orbit -g C16 --disk-mask -o pam SCENES | block_scorer.py 16 > scores.jsonl
 """
 import json
+import os
 import sys
 
 import numpy as np
 
-sys.path.insert(0, __import__("os").path.dirname(__import__("os").path.realpath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import task  # noqa: E402
 
 
