@@ -80,6 +80,19 @@ check canon D4 "torchscript:$ts/d4_sym.pt"
 check scorer C4 "torchscript:$ts/reference_cnn.pt" --tolerance 1e-4
 check canon C4 "torchscript:$ts/reference_cnn.pt"
 check scorer C8 "torchscript:$ts/reference_cnn.pt" --disk-mask --tolerance 1e-2
+# eq-check canon under C8 with the reference CNN (eq(7), "Interpolated orbits and scorers that
+# are not equivariant"): on the example scenes its choices hold and the canonical images agree
+# within a mean of 2 levels; on the photo crops its margins (0.0002 to 0.004) are below what the
+# 45-degree resampling moves its scores by (0.009), its choices flip, and the audit says so.
+eq-check canon -g C8 --disk-mask --tolerance 2 -m "torchscript:$ts/reference_cnn.pt" \
+  "$src"/examples/scenes/scene-*.png >"$tmp/check" || fail "canon C8 on the scenes: $(cat "$tmp/check")"
+set +e
+eq-check canon -g C8 --disk-mask --tolerance 2 -m "torchscript:$ts/reference_cnn.pt" \
+  "$tmp/photo.png" "$tmp/square.png" >"$tmp/check"
+status=$?
+set -e
+[ "$status" -eq 1 ] || fail "canon C8 on the crops: exit $status, wanted 1: $(cat "$tmp/check")"
+grep -q "consistency failures" "$tmp/check" || fail "canon C8 on the crops: $(cat "$tmp/check")"
 
 # The probe refuses the broken networks: exit 2, one line, nothing on stdout.
 refuse() {
