@@ -119,6 +119,51 @@ def run(argv, stdin=None, cpu=None):
     return out
 
 
+def run_piped(first, second, stdin, cpu=None):
+    """first | second, as run() runs one process: `stdin` goes to first, whose stdout streams
+    into second (the orbit of a set is never held here: at C16 it is 16 frames per scene);
+    returns second's stdout, stops the benchmark when either fails, and appends both processes'
+    CPU seconds to cpu."""
+    p1 = subprocess.Popen(first, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                          stderr=subprocess.PIPE)
+    p2 = subprocess.Popen(second, stdin=p1.stdout, stdout=subprocess.PIPE,
+                          stderr=subprocess.PIPE)
+    p1.stdout.close()  # second holds the pipe now; first sees EPIPE if second stops early
+
+    def feed():
+        try:
+            p1.stdin.write(stdin or b"")
+        except BrokenPipeError:
+            pass
+        finally:
+            p1.stdin.close()
+
+    errs = [[], []]
+    threads = [threading.Thread(target=feed)] + [
+        threading.Thread(target=lambda p=p, e=e: e.append(p.stderr.read()))
+        for p, e in ((p1, errs[0]), (p2, errs[1]))]
+    for t in threads:
+        t.start()
+    out = p2.stdout.read()
+    for t in threads:
+        t.join()
+    seconds = []
+    for p in (p1, p2):
+        _, status, usage = os.wait4(p.pid, 0)
+        p.returncode = os.waitstatus_to_exitcode(status)
+        p.stdout.close()
+        p.stderr.close()
+        seconds.append(usage.ru_utime + usage.ru_stime)
+    # The second's failure first: the first then only saw its pipe close.
+    for p, argv, err in ((p2, second, errs[1]), (p1, first, errs[0])):
+        if p.returncode != 0:
+            sys.stderr.write(err[0].decode(errors="replace"))
+            raise SystemExit("benchmark.py: %s failed (exit %d)" % (" ".join(argv), p.returncode))
+    if cpu is not None:
+        cpu.extend(seconds)
+    return out
+
+
 def png_bytes(image):
     buf = io.BytesIO()
     Image.fromarray(image, "RGBA").save(buf, format="PNG")
@@ -226,11 +271,11 @@ class Method:
         by the external scorer from eq-orbit's stream of the frames' orbits."""
         if self.scores_program is None:
             return self.scorer_args
-        orbits = run([tool("eq-orbit"), *orbit_args(self.group), "-o", "pam"], stdin=stream,
-                     cpu=cpu)
+        scores = run_piped([tool("eq-orbit"), *orbit_args(self.group), "-o", "pam"],
+                           self.scores_program, stream, cpu)
         path = os.path.join(self.out, "%s-%s.scores.jsonl" % (name, self.name))
         with open(path + ".tmp", "wb") as f:
-            f.write(run(self.scores_program, stdin=orbits, cpu=cpu))
+            f.write(scores)
         os.replace(path + ".tmp", path)
         return ["--scores", path]
 

@@ -26,6 +26,12 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import task  # noqa: E402
 
 
+def die(message):
+    """One line on stderr and exit status 2, as the eq tools do for bad input."""
+    sys.stderr.write("block_scorer.py: %s\n" % message)
+    sys.exit(2)
+
+
 def read_pam(stream):
     """The next PAM frame of `stream` as an H x W x D uint8 array, or None at the end."""
     header = {}
@@ -33,21 +39,21 @@ def read_pam(stream):
     if not line:
         return None
     if line.strip() != b"P7":
-        raise SystemExit("block_scorer.py: not a PAM frame: %r" % line[:20])
+        die("not a PAM frame: %r" % line[:20])
     while True:
         line = stream.readline()
         if not line:
-            raise SystemExit("block_scorer.py: a PAM header cut short")
+            die("a PAM header cut short")
         if line.strip() == b"ENDHDR":
             break
         key, _, value = line.strip().partition(b" ")
         header[key] = value
     w, h, d = int(header[b"WIDTH"]), int(header[b"HEIGHT"]), int(header[b"DEPTH"])
     if int(header[b"MAXVAL"]) != 255:
-        raise SystemExit("block_scorer.py: expected 8-bit frames")
+        die("expected 8-bit frames")
     data = stream.read(w * h * d)
     if len(data) != w * h * d:
-        raise SystemExit("block_scorer.py: a PAM frame cut short")
+        die("a PAM frame cut short")
     return np.frombuffer(data, np.uint8).reshape(h, w, d)
 
 
@@ -68,7 +74,7 @@ def score(image):
 
 def main():
     if len(sys.argv) != 2 or not sys.argv[1].isdigit() or int(sys.argv[1]) < 1:
-        raise SystemExit("usage: block_scorer.py ORDER (the number of elements per frame)")
+        die("usage: block_scorer.py ORDER (the number of elements per frame)")
     order = int(sys.argv[1])
     stream = sys.stdin.buffer
     while True:
@@ -77,7 +83,7 @@ def main():
             image = read_pam(stream)
             if image is None:
                 if i:
-                    raise SystemExit("block_scorer.py: the stream ends inside an orbit")
+                    die("the stream ends inside an orbit")
                 return
             scores.append(score(image))
         sys.stdout.write(json.dumps({"scores": scores}) + "\n")

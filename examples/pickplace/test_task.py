@@ -279,18 +279,20 @@ class BlockScorer(unittest.TestCase):
         self.assertEqual(len(lines), 2)
         self.assertEqual(lines[0], [block_scorer.score(frames[0]), block_scorer.score(frames[1])])
 
-    def test_an_orbit_cut_short_is_an_error(self):
-        import io
-        stdin = io.BytesIO(pam(block_only(0.0)))
-        old = sys.argv, sys.stdin
-        sys.argv = ["block_scorer.py", "2"]
-        sys.stdin = io.TextIOWrapper(stdin)
-        try:
-            with self.assertRaises(SystemExit) as raised:
-                block_scorer.main()
-        finally:
-            sys.argv, sys.stdin = old
-        self.assertIn("inside an orbit", str(raised.exception))
+    def test_bad_input_is_one_line_and_exit_2(self):
+        import subprocess
+        script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "block_scorer.py")
+        for argv, stdin, text in (
+                (["2"], pam(block_only(0.0)), "the stream ends inside an orbit"),
+                (["2"], b"P6\n1 1\n255\nabc", "not a PAM frame"),
+                (["2"], pam(block_only(0.0))[:-5], "a PAM frame cut short"),
+                (["x"], b"", "usage: block_scorer.py ORDER")):
+            p = subprocess.run([sys.executable, script, *argv], input=stdin, capture_output=True)
+            self.assertEqual(p.returncode, 2, text)
+            self.assertEqual(p.stdout, b"", text)
+            lines = p.stderr.decode().splitlines()
+            self.assertEqual(len(lines), 1, p.stderr)
+            self.assertTrue(lines[0].startswith("block_scorer.py: ") and text in lines[0], lines)
 
 
 if __name__ == "__main__":

@@ -102,11 +102,9 @@ json margins_json(const std::vector<double>& margins, double tie_tolerance) {
 void print_report(const CanonAudit& audit, std::ostream& out) {
   const OrbitSpec& spec = audit.options.spec;
   out << "eq-check canon: " << spec_summary(spec, audit.scorer_name) << "\n";
-  if (canon_copies(spec) == "canvas") {
-    out << "g . I: the canvas of I turned by g (not I turned before placement)\n";
-  } else {
-    out << "g . I: the whole input I turned by g (not its centred canvas)\n";
-  }
+  out << (spec.translation == Translation::none
+              ? "g . I: the canvas of I turned by g (not I turned before placement)\n"
+              : "g . I: the whole input I turned by g (not its centred canvas)\n");
   Table table;
   table.row({"image", "size", "elements", "invariance", "consistency", "ambiguous", "min-margin",
              "max-diff"});
