@@ -58,15 +58,14 @@ endif()
 set(EQ_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/eq-tools")
 
 file(GLOB_RECURSE EQ_LIB_SOURCES CONFIGURE_DEPENDS lib/eq/*.cpp)
-list(FILTER EQ_LIB_SOURCES EXCLUDE REGEX "/(plugin|dataset|serve)/")
+list(FILTER EQ_LIB_SOURCES EXCLUDE REGEX "/(plugin|dataset|serve|app)/")
 add_library(eqlib STATIC ${EQ_LIB_SOURCES})
 target_include_directories(eqlib PUBLIC lib)
 target_compile_definitions(eqlib PRIVATE
-  EQ_VERSION="${PROJECT_VERSION}"
   EQ_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/plugins"
   EQ_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/${EQ_PLUGIN_DIR}")
 target_link_libraries(eqlib
-  PUBLIC opencv_core Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
+  PUBLIC opencv_core Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE eq_warnings PNG::PNG JPEG::JPEG PkgConfig::LIBDEFLATE Threads::Threads ${CMAKE_DL_LIBS})
 # Third-party headers only: our own headers stay out, so a missing include still fails to build
 # with EQ_PCH=OFF.
@@ -98,6 +97,21 @@ if(EQ_UNITY)
     endforeach()
   endforeach()
   set_target_properties(eqlib PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+endif()
+
+# The application layer (lib/eq/app/): each tool's command line, options and run, over eqlib.
+# CLI11 is PRIVATE to it: the headers a tool's main includes (app/<tool>.hpp) do not include
+# CLI11, and nothing in eqlib does. Not a unity build: each tool's source stays its own object,
+# so a tool links only its own front end (eq-check's, which draws contact sheets with imgproc,
+# reaches no other tool). app/dataset.cpp and app/serve.cpp are compiled into eq-dataset and
+# eq-serve, with their formats' and protocols' libraries.
+file(GLOB EQ_APP_SOURCES CONFIGURE_DEPENDS lib/eq/app/*.cpp)
+list(FILTER EQ_APP_SOURCES EXCLUDE REGEX "/(dataset|serve)\\.cpp$")
+add_library(eqapp STATIC ${EQ_APP_SOURCES})
+target_compile_definitions(eqapp PRIVATE EQ_VERSION="${PROJECT_VERSION}")
+target_link_libraries(eqapp PUBLIC eqlib PRIVATE CLI11::CLI11 eq_warnings)
+if(EQ_PCH)
+  target_precompile_headers(eqapp PRIVATE ${EQ_PCH_HEADERS})
 endif()
 
 # Plug-ins: shared objects loaded with dlopen only when a tool needs them, so that a tool pays
@@ -149,9 +163,10 @@ list(FILTER EQ_TOOL_SOURCES EXCLUDE REGEX "/eq-(dataset|serve)\\.cpp$")  # built
 foreach(src ${EQ_TOOL_SOURCES})
   get_filename_component(tool ${src} NAME_WE)
   add_executable(${tool} ${src})
-  target_link_libraries(${tool} PRIVATE eqlib eq_warnings)
+  target_link_libraries(${tool} PRIVATE eqapp eq_warnings)
   if(tool STREQUAL "eq-check")
-    target_link_libraries(${tool} PRIVATE opencv_imgproc)
+    # After eqlib, whose check/ objects need it (eqlib comes through eqapp otherwise, later).
+    target_link_libraries(${tool} PRIVATE eqlib opencv_imgproc)
   endif()
   if(EQ_PLUGINS)
     add_dependencies(${tool} ${EQ_PLUGINS})
@@ -170,8 +185,8 @@ file(GLOB EQ_DATASET_SOURCES CONFIGURE_DEPENDS lib/eq/dataset/*.cpp)
 list(FILTER EQ_DATASET_SOURCES EXCLUDE REGEX "/(rlds|hdf5)\\.cpp$")
 add_library(eq_dataset STATIC ${EQ_DATASET_SOURCES})
 target_link_libraries(eq_dataset PUBLIC eqlib PRIVATE eq_warnings)
-add_executable(eq-dataset tools/eq-dataset.cpp)
-target_link_libraries(eq-dataset PRIVATE eq_dataset eq_warnings)
+add_executable(eq-dataset tools/eq-dataset.cpp lib/eq/app/dataset.cpp)
+target_link_libraries(eq-dataset PRIVATE eq_dataset eqapp CLI11::CLI11 eq_warnings)
 find_package(Protobuf 3 QUIET)
 if(Protobuf_FOUND AND Protobuf_PROTOC_EXECUTABLE)
   # protoc writes build/proto/tensorflow/core/example/*.pb.{h,cc}; the generated code is
@@ -244,8 +259,8 @@ if(NOT EQ_SERVE STREQUAL "OFF")
     add_library(eqserve STATIC ${EQ_SERVE_SOURCES})
     target_link_libraries(eqserve PUBLIC eqlib eqserve_ws PRIVATE eq_warnings PkgConfig::HTTPLIB
                           OpenSSL::Crypto msgpackc-cxx Threads::Threads)
-    add_executable(eq-serve tools/eq-serve.cpp)
-    target_link_libraries(eq-serve PRIVATE eqserve eq_warnings)
+    add_executable(eq-serve tools/eq-serve.cpp lib/eq/app/serve.cpp)
+    target_link_libraries(eq-serve PRIVATE eqserve eqapp CLI11::CLI11 eq_warnings)
     if(EQ_PLUGINS)
       add_dependencies(eq-serve ${EQ_PLUGINS})
     endif()

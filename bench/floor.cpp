@@ -6,16 +6,15 @@
 // canonicalization itself costs. Usage: eq_floor [STREAM]
 #include <cstdio>
 
-#include "eq/cli.hpp"
+#include "eq/app/run_tool.hpp"
 #include "eq/io/frame_reader.hpp"
 #include "eq/io/frame_writer.hpp"
-#include "eq/tool_options.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Decode and re-encode a frame stream (the floor of eq-canon's cost).", "eq_floor"};
   std::string input = "-";
   app.add_option("IMAGE", input, "frame stream (- for stdin)");
-  return eq::run_tool(app, argc, argv, [&] {
+  return eq::app::run_tool(app, argc, argv, [&] {
     eq::io::FrameReader reader(input);
     eq::io::FrameWriter writer(stdout);
     std::string encoded;

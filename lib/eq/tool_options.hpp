@@ -1,6 +1,7 @@
 #pragma once
-// Options that several eq-* tools share, declared once so that they are spelt, defaulted and
-// documented the same everywhere (man eq(7), "Common options").
+// The values of the options that several eq-* tools share, and their validation. They are
+// declared on a command line once, in app/shared_options.hpp, so that they are spelt, defaulted
+// and documented the same everywhere (man eq(7), "Common options").
 //
 //   -g, --group GROUP        C<N> or D<N> (default C4)
 //       --canvas POLICY      square (default), keep or diagonal
@@ -18,7 +19,6 @@
 //   -o, --format FORMAT      output image format (default: that of the input)
 //       --max-pixels N       refuse frames of more pixels (default 268435456)
 
-#include <CLI/CLI.hpp>
 #include <memory>
 #include <optional>
 #include <string>
@@ -37,7 +37,6 @@ struct OrbitOptions {
   bool disk_mask = false;
   std::string translation = "none";
 
-  void add_to(CLI::App& app);
   // Validates and converts; throws eq::UsageError naming the bad value.
   OrbitSpec spec() const;
 };
@@ -50,7 +49,6 @@ struct ScorerOptions {
   int intra_threads = 1;
   bool no_probe = false;
 
-  void add_to(CLI::App& app);
   std::unique_ptr<Scorer> make() const;
   // Prints the catalogue of scorers on stdout (for --list-scorers).
   static void print_list();
@@ -60,7 +58,6 @@ struct OutputOptions {
   std::string format;  // empty: the input's
   long long max_pixels = static_cast<long long>(io::Limits{}.max_pixels);
 
-  void add_to(CLI::App& app);
   // Validates the options (call before any I/O) and gives the reader's limits.
   io::Limits limits() const;
   // The format to write `image` in, given the format it came in.

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 
 namespace eq {

@@ -77,6 +77,17 @@ for f in 1 2; do for g in 0 1 2 3 4 5 6 7; do files+=("$tmp/d4/orbit-$f-$g.pnm")
 "$python" "$tmp/check.py" "$tmp/in.pnm" "$tmp/d4/index.jsonl" "${files[@]}" || fail "-O"
 cat "${files[@]}" | cmp -s - "$tmp/orbit.pnm" || fail "-O files differ from the stream's frames"
 
+# -O into a folder that already holds the files: they are replaced (the same bytes again), with
+# one line on stderr saying --overwrite is wanted; with --overwrite, silently.
+eq-orbit -g D4 -o pnm -O "$tmp/d4" "$tmp/in.pnm" >"$tmp/again.jsonl" 2>"$tmp/again.err"
+cmp -s "$tmp/again.jsonl" "$tmp/d4/index.jsonl" || fail "-O again: another index"
+cat "${files[@]}" | cmp -s - "$tmp/orbit.pnm" || fail "-O again: other files"
+[ "$(wc -l <"$tmp/again.err")" -eq 1 ] && grep -q "^eq-orbit: replacing '$tmp/d4/orbit-1-0.pnm' .*--overwrite" "$tmp/again.err" ||
+  fail "-O again: stderr was: $(cat "$tmp/again.err")"
+eq-orbit -g D4 -o pnm -O "$tmp/d4" --overwrite "$tmp/in.pnm" >"$tmp/again.jsonl" 2>"$tmp/again.err"
+[ ! -s "$tmp/again.err" ] || fail "--overwrite: stderr was: $(cat "$tmp/again.err")"
+cat "${files[@]}" | cmp -s - "$tmp/orbit.pnm" || fail "--overwrite: other files"
+
 # Trouble: one line, exit 2, nothing on stdout, no index left behind.
 trouble() {  # NAME TEXT COMMAND...
   local name=$1 text=$2 status
@@ -93,6 +104,7 @@ trouble() {  # NAME TEXT COMMAND...
 trouble missing-dir "the output folder '$tmp/nowhere' does not exist" \
   eq-orbit -g C4 -O "$tmp/nowhere" "$tmp/in.pnm"
 trouble both "excludes" eq-orbit -g C4 -O "$tmp/d4" --index "$tmp/i.jsonl" "$tmp/in.pnm"
+trouble overwrite-alone "--overwrite needs -O DIR" eq-orbit -g C4 --overwrite "$tmp/in.pnm"
 trouble index-dir "$tmp/nowhere/i.jsonl" eq-orbit -g C4 --index "$tmp/nowhere/i.jsonl" "$tmp/in.pnm"
 printf 'P6\n3 5\n255\nxx' >"$tmp/cut.pnm"
 trouble cut-frame "" eq-orbit -g C4 --index "$tmp/cut-index.jsonl" "$tmp/cut.pnm"

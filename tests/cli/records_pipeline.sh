@@ -68,6 +68,27 @@ for i, c in zip(open(sys.argv[1]), open(sys.argv[2])):
   "$tmp/canon.jsonl" >"$tmp/fwd"
 cmp -s "$tmp/inv" "$tmp/fwd" || { echo "FAIL eq-uncanon --inverse differs from eq-canon's action"; fail=1; }
 
+# --records FILE, the spelling eq-check and eq-fit share, reads the same stream as the flag with
+# the stream given as the positional input (the older spelling).
+mkdir "$tmp/o2"
+"$EQ_BIN/eq-canon" -f /action/pick=pixel_point -O "$tmp/o2" --records "$tmp/in/records.jsonl" \
+  >"$tmp/canon2.jsonl" 2>/dev/null
+check "eq-canon --records FILE: status" "0" "$?"
+cmp -s "$tmp/canon.jsonl" "$tmp/canon2.jsonl" || { echo "FAIL eq-canon --records FILE: other records"; fail=1; }
+diff -r "$tmp/o" "$tmp/o2" >/dev/null || { echo "FAIL eq-canon --records FILE: other images"; fail=1; }
+"$EQ_BIN/eq-score" -j 2 --records "$tmp/in/records.jsonl" >"$tmp/score2.jsonl"
+cmp -s "$tmp/score.jsonl" "$tmp/score2.jsonl" || { echo "FAIL eq-score --records FILE differs"; fail=1; }
+"$EQ_BIN/eq-uncanon" -f /action/pick=pixel_point --records "$tmp/canon.jsonl" >"$tmp/back2.jsonl"
+cmp -s "$tmp/back.jsonl" "$tmp/back2.jsonl" || { echo "FAIL eq-uncanon --records FILE differs"; fail=1; }
+for tool in eq-canon eq-score eq-uncanon; do
+  "$EQ_BIN/$tool" --records "$tmp/in/records.jsonl" "$tmp/canon.jsonl" >"$tmp/out" 2>"$tmp/err"
+  check "$tool: named twice: status" "2" "$?"
+  check "$tool: named twice: stdout" "" "$(cat "$tmp/out")"
+  check "$tool: named twice: message" \
+    "$tool: the record stream is named twice: --records '$tmp/in/records.jsonl' and '$tmp/canon.jsonl'" \
+    "$(head -n 1 "$tmp/err")"
+done
+
 # eq-uncanon --records refuses -t and records without "eq".
 echo '{"action":{"pick":[1,2]}}' | "$EQ_BIN/eq-uncanon" --records -f /action/pick=pixel_point \
   >"$tmp/out" 2>"$tmp/err"

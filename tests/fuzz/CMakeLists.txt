@@ -15,19 +15,18 @@ set(EQ_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefi
                        -fno-omit-frame-pointer)
 set(eq ${CMAKE_SOURCE_DIR}/lib/eq)
 file(GLOB EQ_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${eq}/io/*.cpp ${eq}/action/*.cpp)
-list(APPEND EQ_FUZZ_LIB_SOURCES ${eq}/error.cpp ${eq}/cli.cpp ${eq}/group.cpp ${eq}/transform.cpp
+list(APPEND EQ_FUZZ_LIB_SOURCES ${eq}/error.cpp ${eq}/diagnostics.cpp ${eq}/group.cpp ${eq}/transform.cpp
      ${eq}/canvas.cpp ${eq}/orbit.cpp ${eq}/imgproc.cpp ${eq}/translation.cpp ${eq}/record.cpp ${eq}/jsonl.cpp
      ${eq}/memory.cpp
      ${eq}/json_limits.cpp ${eq}/plugin_library.cpp)
 add_library(eq_fuzz_lib STATIC ${EQ_FUZZ_LIB_SOURCES})
 target_include_directories(eq_fuzz_lib PUBLIC ${CMAKE_SOURCE_DIR}/lib)
 target_compile_definitions(eq_fuzz_lib PRIVATE
-  EQ_VERSION="${PROJECT_VERSION}"
   EQ_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/plugins"
   EQ_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/${EQ_PLUGIN_DIR}")
 target_compile_options(eq_fuzz_lib PRIVATE -fsanitize=fuzzer-no-link ${EQ_FUZZ_SANITIZERS})
 target_link_libraries(eq_fuzz_lib
-  PUBLIC opencv_core opencv_imgproc Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
+  PUBLIC opencv_core opencv_imgproc Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE eq_warnings PNG::PNG JPEG::JPEG PkgConfig::LIBDEFLATE Threads::Threads ${CMAKE_DL_LIBS})
 if(EQ_PCH)
   target_precompile_headers(eq_fuzz_lib PRIVATE ${EQ_PCH_HEADERS})

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "eq/canvas.hpp"
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 
 namespace eq::action {

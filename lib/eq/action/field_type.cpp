@@ -8,7 +8,7 @@
 #include "eq/action/pixel.hpp"
 #include "eq/action/planar_angle.hpp"
 #include "eq/action/world.hpp"
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 
 namespace eq::action {

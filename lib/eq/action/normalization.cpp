@@ -8,7 +8,7 @@
 #include <iterator>
 
 #include "eq/action/field_type.hpp"
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 
 namespace eq::action {

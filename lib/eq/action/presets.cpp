@@ -1,6 +1,6 @@
 #include "eq/action/presets.hpp"
 
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 
 namespace eq::action {

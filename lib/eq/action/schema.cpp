@@ -9,7 +9,7 @@
 #include <map>
 
 #include "eq/action/shorthand.hpp"
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 
 namespace eq::action {

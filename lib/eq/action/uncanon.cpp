@@ -10,7 +10,7 @@
 #include "eq/action/presets.hpp"
 #include "eq/action/schema.hpp"
 #include "eq/action/transform_list.hpp"
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/io/frame_reader.hpp"
 #include "eq/io/record_output.hpp"
@@ -87,29 +87,6 @@ Schema read_schema(const UncanonOptions& options) {
     throw UsageError("--bounds-key needs --bounds FILE");
   }
   return schema;
-}
-
-void WorldOptions::add_schema_options_to(CLI::App& app) {
-  app.add_option("--preset", preset,
-                 "the schema of a published policy: cliport, openvla-libero, rt1, pusht, rlbench "
-                 "(see eq-uncanon(1), PRESETS)")
-      ->type_name("NAME");
-  app.add_option("--bounds", bounds,
-                 "per-component bounds (q01/q99) of a normalisation, e.g. OpenVLA-OFT's "
-                 "dataset_statistics.json")
-      ->type_name("FILE");
-  app.add_option("--bounds-key", bounds_key, "the data set of --bounds FILE to use")
-      ->type_name("KEY");
-}
-
-void WorldOptions::add_to(CLI::App& app) {
-  add_schema_options_to(app);
-  app.add_option("--heightmap", heightmap,
-                 "a 1-channel height map (metres above z_min) of the frame the actions are "
-                 "mapped into, for z=heightmap fields")
-      ->type_name("FILE");
-  app.add_option("--map-dir", map_dir, "write turned map files (map fields) into DIR")
-      ->type_name("DIR");
 }
 
 void uncanon(const UncanonOptions& options, std::FILE* out) {

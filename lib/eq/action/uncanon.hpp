@@ -16,7 +16,6 @@
 //   "eq_approximate": true  the calibration says the world map is an approximation (a
 //       perspective camera); a warning on stderr once per run says why.
 
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -25,17 +24,13 @@
 
 namespace eq::action {
 
-// The options of the world-frame and preset layer, added to eq-uncanon by add_to().
+// The options of the world-frame and preset layer (declared by app/shared_options.hpp).
 struct WorldOptions {
   std::string preset;      // --preset NAME
   std::string bounds;      // --bounds FILE: q01/q99 statistics for the normalisation
   std::string bounds_key;  // --bounds-key KEY: the data set in FILE
   std::string heightmap;   // --heightmap FILE: of the destination frame, 1 channel
   std::string map_dir;     // --map-dir DIR: where turned map files are written
-
-  // --preset, --bounds and --bounds-key (the options eq-check shares), then the rest.
-  void add_schema_options_to(CLI::App& app);
-  void add_to(CLI::App& app);
 };
 
 struct UncanonOptions {

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 
 namespace eq::batch {
 namespace {

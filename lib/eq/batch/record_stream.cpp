@@ -7,7 +7,7 @@
 
 #include "eq/batch/ordered_pool.hpp"
 #include "eq/batch/progress.hpp"
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/exit_status.hpp"
 #include "eq/io/line_reader.hpp"

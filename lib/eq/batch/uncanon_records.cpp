@@ -8,13 +8,6 @@
 
 namespace eq::batch {
 
-void UncanonRecordOptions::add_to(CLI::App& app) {
-  app.add_flag("--records", records,
-               "the input is a record stream whose records carry their transform as \"eq\"");
-  app.add_flag("--keep-going", keep_going,
-               "with --records: report a bad record, carry on, exit 2 at the end");
-}
-
 int uncanon_records(const action::UncanonOptions& options, const UncanonRecordOptions& records,
                     std::FILE* out) {
   if (!options.transform.empty()) {

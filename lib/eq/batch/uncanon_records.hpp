@@ -9,7 +9,6 @@
 // in input order. A record without a valid "eq" is a bad record, reported with its line
 // (--keep-going carries on and exits 2 at the end).
 
-#include <CLI/CLI.hpp>
 #include <cstdio>
 
 #include "eq/action/uncanon.hpp"
@@ -19,8 +18,6 @@ namespace eq::batch {
 struct UncanonRecordOptions {
   bool records = false;     // --records
   bool keep_going = false;  // --keep-going
-
-  void add_to(CLI::App& app);
 };
 
 // Runs the record mode; returns the exit status. Throws eq::UsageError for options that make

@@ -1,5 +1,5 @@
 #pragma once
-// The options every format of eq-dataset shares (eq-dataset(1)):
+// The options every format of eq-dataset shares (eq-dataset(1); declared by app/dataset.cpp):
 //
 //   -O, --out-dir DIR     write the canonical files under DIR (which must exist), same names
 //   -i, --image KEY       an image feature or dataset, repeatable; the first decides each
@@ -14,7 +14,6 @@
 //   -j, --jobs N          worker threads for the steps of a file (0 = one per core)
 // and the orbit and scorer options of eq(7).
 
-#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
 
@@ -36,8 +35,6 @@ struct DatasetOptions {
   int jobs = 1;
   std::vector<std::string> inputs;
 
-  // Adds the options above and the positional FILE... (described by `inputs_help`) to `app`.
-  void add_to(CLI::App& app, const std::string& inputs_help);
   // Throws eq::UsageError for a missing -O or --image, or a bad -j; call after parsing.
   void validate() const;
 };

@@ -4,8 +4,8 @@
 #include <set>
 
 #include "eq/batch/ordered_pool.hpp"
-#include "eq/cli.hpp"
 #include "eq/dataset/metadata.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/exit_status.hpp"
 

@@ -4,7 +4,7 @@
 #include <cctype>
 #include <filesystem>
 
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 
 namespace eq::io {

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/io/atomic_file.hpp"
 #include "eq/json_limits.hpp"

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/score/fitted.hpp"
 #include "eq/score/moments.hpp"

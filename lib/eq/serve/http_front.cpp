@@ -10,7 +10,7 @@
 #include <sstream>
 #include <vector>
 
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 
 namespace eq::serve {

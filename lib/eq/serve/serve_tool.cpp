@@ -2,7 +2,7 @@
 
 #include <memory>
 
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/serve/equivariant_step.hpp"
 #include "eq/serve/http_front.hpp"
@@ -120,55 +120,6 @@ int finish_serve(const ServeOptions& options, StepLog* log) {
 }
 
 }  // namespace
-
-void ServeOptions::add_to(CLI::App& app) {
-  app.add_option("-p,--protocol", protocol, "the server's protocol: openvla, openvla-oft or openpi")
-      ->required()
-      ->type_name("NAME");
-  app.add_option("-u,--upstream", upstream,
-                 "the policy server: http://HOST:PORT (openpi: ws://HOST:PORT)")
-      ->required()
-      ->type_name("URL");
-  app.add_option("--host", host, "the address to listen on (default 127.0.0.1: this host only)")
-      ->type_name("ADDR");
-  app.add_option("--port", port,
-                 "the port to listen on (default: the protocol's, 8000 or 8777; 0: any free port)")
-      ->type_name("PORT");
-  app.add_option("--image", image_key,
-                 "the request member holding the canonicalizing camera image (default: image, "
-                 "full_image, observation/image)")
-      ->type_name("KEY");
-  app.add_option("--turn", turn_keys,
-                 "another image member turned by the same transform (repeatable; the others "
-                 "pass unchanged)")
-      ->type_name("KEY")
-      ->allow_extra_args(false);
-  app.add_option("--instruction-key", instruction_key,
-                 "the request member logged as the instruction (default: instruction, prompt)")
-      ->type_name("KEY");
-  app.add_option("--log", log_dir, "write every step into DIR for eq-check runs")->type_name("DIR");
-  app.add_option("--upstream-timeout", upstream_timeout,
-                 "seconds to wait for the server to connect, and to answer (default 30)")
-      ->type_name("SECONDS");
-  app.add_option("--threads", threads, "requests served at once (default 4)")->type_name("N");
-  app.add_option("--max-request-bytes", max_request_bytes,
-                 "refuse larger request bodies (default 67108864)")
-      ->type_name("N");
-  orbit.add_to(app);
-  scoring.add_to(app);
-  app.add_option("-s,--schema", actions.schema, "an action schema file or inline JSON")
-      ->type_name("SCHEMA");
-  app.add_option("-f,--field", actions.fields, "an action field shorthand, repeatable")
-      ->type_name("SPEC")
-      ->allow_extra_args(false);
-  app.add_option("--preset", actions.world.preset,
-                 "the action schema of a published policy (eq-uncanon --preset)")
-      ->type_name("NAME");
-  app.add_option("--bounds", actions.world.bounds, "q01/q99 bounds of a normalisation")
-      ->type_name("FILE");
-  app.add_option("--bounds-key", actions.world.bounds_key, "the data set of --bounds FILE")
-      ->type_name("KEY");
-}
 
 int run_serve(const ServeOptions& options) {
   const ServeProtocol& protocol = find_serve_protocol(options.protocol);

@@ -1,9 +1,8 @@
 #pragma once
-// eq-serve's command line and its run: which protocol, where to listen, where the server is,
-// how to canonicalize (eq-canon's orbit and scorer options) and how to map actions back
-// (eq-uncanon's --preset, -s, -f, --bounds). man eq-serve(1).
+// eq-serve's options (declared by app/serve.cpp) and its run: which protocol, where to listen,
+// where the server is, how to canonicalize (eq-canon's orbit and scorer options) and how to map
+// actions back (eq-uncanon's --preset, -s, -f, --bounds). man eq-serve(1).
 
-#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
 
@@ -27,8 +26,6 @@ struct ServeOptions {
   OrbitOptions orbit;
   ScorerOptions scoring;
   action::UncanonOptions actions;
-
-  void add_to(CLI::App& app);
 };
 
 // Validates, binds, prints the listening line on stderr, serves until SIGINT or SIGTERM, then

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/io/atomic_file.hpp"
 #include "eq/io/png.hpp"

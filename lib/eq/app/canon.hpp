@@ -1,5 +1,5 @@
 #pragma once
-// eq-canon's work (eq-canon(1)): canonicalize a frame stream, or a record stream whose records
+// eq-canon (eq-canon(1)): canonicalize a frame stream, or a record stream whose records
 // name images, on one or more threads, output in input order.
 //
 // Frame streams: the canonical image of each frame on `out`, flushed as it is made, and the
@@ -21,14 +21,13 @@
 // image's input name) holding the output record is committed after the images; a later run
 // with --resume reuses it instead of recomputing, when it and every image it names exist.
 
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
 
-#include "eq/batch/batch_options.hpp"
+#include "eq/app/batch_options.hpp"
 #include "eq/tool_options.hpp"
 
-namespace eq::batch {
+namespace eq::app {
 
 struct CanonOptions {
   OrbitOptions orbit;
@@ -40,16 +39,17 @@ struct CanonOptions {
   bool activations = false;   // --activations
   std::string apply_path;     // --apply
   std::string input = "-";    // IMAGE, or the record file with --records
-  // Orbit options given explicitly (they override an --apply record's), set by note_given().
+  // Orbit options given explicitly (they override an --apply record's).
   bool fill_given = false, interpolation_given = false, disk_mask_given = false;
 
-  void add_to(CLI::App& app);
-  // Records which options the command line gave and validates the combination; call after
-  // parsing, before any I/O. Throws eq::UsageError.
-  void note_given(const CLI::App& app);
+  // Validates the combination; call before any I/O. Throws eq::UsageError.
+  void validate() const;
 };
 
 // Runs eq-canon; returns the exit status (kExitTrouble when --keep-going skipped records).
 int run_canon(const CanonOptions& options, std::FILE* out = stdout);
 
-}  // namespace eq::batch
+// The eq-canon command: parses argv and runs (app/run_tool.hpp).
+int canon_main(int argc, char** argv);
+
+}  // namespace eq::app

@@ -1,5 +1,5 @@
 #pragma once
-// eq-score's work (eq-score(1)): the score of every orbit element of each frame and the
+// eq-score (eq-score(1)): the score of every orbit element of each frame and the
 // element a canonicalizer would choose, as one transform record per frame on `out`, in input
 // order, on one or more threads (one scorer per worker).
 //
@@ -7,14 +7,13 @@
 // (--records): each record, its unknown fields in place, with the transform record of the
 // image its first --image-field names added as "eq" (no image is written).
 
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
 
-#include "eq/batch/batch_options.hpp"
+#include "eq/app/batch_options.hpp"
 #include "eq/tool_options.hpp"
 
-namespace eq::batch {
+namespace eq::app {
 
 struct ScoreOptions {
   OrbitOptions orbit;
@@ -23,12 +22,14 @@ struct ScoreOptions {
   BatchOptions batch;
   std::string input = "-";
 
-  void add_to(CLI::App& app);
-  // Validates the combination after parsing, before any I/O; throws eq::UsageError.
-  void validate(const CLI::App& app) const;
+  // Validates the combination, before any I/O; throws eq::UsageError.
+  void validate() const;
 };
 
 // Runs eq-score; returns the exit status (kExitTrouble when --keep-going skipped records).
 int run_score(const ScoreOptions& options, std::FILE* out = stdout);
 
-}  // namespace eq::batch
+// The eq-score command: parses argv and runs (app/run_tool.hpp).
+int score_main(int argc, char** argv);
+
+}  // namespace eq::app

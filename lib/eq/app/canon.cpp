@@ -1,4 +1,4 @@
-#include "eq/batch/canon_job.hpp"
+#include "eq/app/canon.hpp"
 
 #include <fstream>
 #include <iterator>
@@ -8,6 +8,8 @@
 
 #include "eq/action/calibration.hpp"
 #include "eq/action/schema.hpp"
+#include "eq/app/run_tool.hpp"
+#include "eq/app/shared_options.hpp"
 #include "eq/batch/image_fields.hpp"
 #include "eq/batch/ordered_pool.hpp"
 #include "eq/batch/progress.hpp"
@@ -24,8 +26,23 @@
 #include "eq/record.hpp"
 #include "eq/scores_input.hpp"
 
-namespace eq::batch {
+namespace eq::app {
 namespace {
+
+// The record-stream engine of batch/.
+using batch::count_lines;
+using batch::image_path;
+using batch::ImageField;
+using batch::output_name;
+using batch::parse_image_fields;
+using batch::Progress;
+using batch::record_root;
+using batch::RecordRun;
+using batch::relative_name;
+using batch::resolve_path;
+using batch::run_in_order;
+using batch::run_records;
+using batch::worker_count;
 
 // The whole of a small text file (a sidecar); throws eq::Error naming it.
 std::string read_text_file(const std::string& path) {
@@ -291,26 +308,7 @@ int run_records_mode(const CanonOptions& o, int threads, std::FILE* out) {
 
 }  // namespace
 
-void CanonOptions::add_to(CLI::App& app) {
-  orbit.add_to(app);
-  scoring.add_to(app);
-  output.add_to(app);
-  batch.add_to(app);
-  batch.add_output_to(app);
-  app.add_option("-t,--transform", transform_out, "write the transform records (JSON Lines) here");
-  app.add_option("--scores", scores_path, "take scores from this JSON Lines file instead of -m");
-  app.add_flag("--activations", activations, "the --scores are per-orientation activations");
-  app.add_option("--apply", apply_path, "turn each frame by these records instead of choosing")
-      ->excludes("--scores");
-  app.add_option("IMAGE", input,
-                 "input image or frame stream, or with --records the record file (- for stdin)");
-}
-
-void CanonOptions::note_given(const CLI::App& app) {
-  fill_given = app.count("--fill") > 0;
-  interpolation_given = app.count("--interp") > 0;
-  disk_mask_given = app.count("--disk-mask") > 0;
-  batch.validate(app, {"--transform", "--scores", "--activations", "--apply"});
+void CanonOptions::validate() const {
   if (activations && scores_path.empty())
     throw UsageError("--activations needs --scores");
   if (transform_out == "-")
@@ -328,4 +326,44 @@ int run_canon(const CanonOptions& options, std::FILE* out) {
                                : run_frames(options, threads, out);
 }
 
-}  // namespace eq::batch
+int canon_main(int argc, char** argv) {
+  CLI::App app{"Write the canonical pose of each input frame and its transform record.",
+               "eq-canon"};
+  CanonOptions options;
+  add_orbit_options(app, options.orbit);
+  add_scorer_options(app, options.scoring);
+  add_output_options(app, options.output);
+  add_batch_options(app, options.batch);
+  add_record_output_options(app, options.batch);
+  // The old spelling of -s, kept for scripts (eq(7), "Options that mean one thing").
+  app.add_option("--action-schema", options.batch.schema)->group("");
+  app.add_option("-t,--transform", options.transform_out,
+                 "write the transform records (JSON Lines) here")
+      ->type_name("FILE");
+  app.add_option("--scores", options.scores_path,
+                 "take scores from this JSON Lines file instead of -m")
+      ->type_name("FILE");
+  app.add_flag("--activations", options.activations,
+               "the --scores are per-orientation activations");
+  app.add_option("--apply", options.apply_path,
+                 "turn each frame by these records instead of choosing")
+      ->type_name("FILE")
+      ->excludes("--scores");
+  app.add_option("IMAGE", options.input,
+                 "input image or frame stream, or with --records the record file (- for stdin)")
+      ->type_name("IMAGE");
+  return run_tool(app, argc, argv, [&] {
+    if (options.scoring.list)
+      return (ScorerOptions::print_list(), 0);
+    take_batch_records(options.batch, app, "IMAGE", options.input);
+    options.fill_given = app.count("--fill") > 0;
+    options.interpolation_given = app.count("--interp") > 0;
+    options.disk_mask_given = app.count("--disk-mask") > 0;
+    validate_batch_options(options.batch, app,
+                           {"--transform", "--scores", "--activations", "--apply"});
+    options.validate();
+    return run_canon(options);
+  });
+}
+
+}  // namespace eq::app

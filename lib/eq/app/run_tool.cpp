@@ -1,4 +1,4 @@
-#include "eq/cli.hpp"
+#include "eq/app/run_tool.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -6,30 +6,13 @@
 #include <iostream>
 #include <opencv2/core.hpp>
 
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/exit_status.hpp"
 #include "eq/memory.hpp"
 
-namespace eq {
+namespace eq::app {
 namespace {
-
-std::string g_program_name = "eq";
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j)
-    row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
 
 // Flushes and closes stdout; false when that (or an earlier write) failed, said on stderr when
 // `report` (a tool that already failed has said why: one line, not two).
@@ -41,7 +24,7 @@ bool close_stdout(bool report = true) {
   if (std::fclose(stdout) != 0)
     ok = false;
   if (!ok && report) {
-    std::fprintf(stderr, "%s: writing output failed: %s\n", g_program_name.c_str(),
+    std::fprintf(stderr, "%s: writing output failed: %s\n", program_name().c_str(),
                  std::strerror(saved ? saved : errno));
   }
   return ok;
@@ -49,32 +32,11 @@ bool close_stdout(bool report = true) {
 
 }  // namespace
 
-const std::string& program_name() {
-  return g_program_name;
-}
-
-void warn(const std::string& message) {
-  std::fprintf(stderr, "%s: %s\n", g_program_name.c_str(), message.c_str());
-}
-
-std::string did_you_mean(const std::string& given, const std::vector<std::string>& known) {
-  std::string best;
-  std::size_t best_distance = 3;  // suggest only near misses
-  for (const auto& name : known) {
-    std::size_t d = edit_distance(given, name);
-    if (d < best_distance) {
-      best_distance = d;
-      best = name;
-    }
-  }
-  return best.empty() ? "" : " (did you mean " + quote(best) + "?)";
-}
-
 int run_tool(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
-  g_program_name = app.get_name();
-  app.set_version_flag("--version", g_program_name + " (eq-tools) " EQ_VERSION);
+  set_program_name(app.get_name());
+  app.set_version_flag("--version", program_name() + " (eq-tools) " EQ_VERSION);
   if (app.get_footer().empty()) {
-    app.footer("With no IMAGE, or when IMAGE is -, read standard input.\nSee " + g_program_name +
+    app.footer("With no IMAGE, or when IMAGE is -, read standard input.\nSee " + program_name() +
                "(1) and eq(7).");
   }
   // OpenCV must not print its own error banners on stderr; we print one line per error.
@@ -99,7 +61,7 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<int()>& b
     status = body();
   } catch (const UsageError& e) {
     warn(e.what());
-    std::fprintf(stderr, "Try '%s --help' for more information.\n", g_program_name.c_str());
+    std::fprintf(stderr, "Try '%s --help' for more information.\n", program_name().c_str());
     return kExitTrouble;
   } catch (const Error& e) {
     warn(e.what());
@@ -121,4 +83,4 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<int()>& b
   return status;
 }
 
-}  // namespace eq
+}  // namespace eq::app

@@ -1,8 +1,9 @@
 #pragma once
-// The batch options of eq-canon and eq-score (man eq(7), RECORD STREAMS; eq-canon(1)):
+// The values of the batch options of eq-canon and eq-score (man eq(7), RECORD STREAMS;
+// eq-canon(1)), declared and validated by app/shared_options.hpp:
 //
 //   -j, --jobs N             worker threads (default 1; 0 = one per core)
-//       --records            the input is a record stream (JSON Lines), not a frame stream
+//       --records [FILE]     the input is a record stream (JSON Lines), not a frame stream
 //       --image-field F      a record field holding an image path (repeatable; default /image)
 //       --root DIR           relative image paths are taken against DIR (default: the record
 //                            file's folder, or the current folder for standard input)
@@ -16,15 +17,15 @@
 //   -s, --schema SCHEMA      bring the record's action into the canonical frame
 //   -f, --field SPEC         the same as a field shorthand (repeatable)
 
-#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
 
-namespace eq::batch {
+namespace eq::app {
 
 struct BatchOptions {
   int jobs = 1;
   bool records = false;
+  std::string records_path;  // --records FILE, or empty (the stream is the positional input)
   std::vector<std::string> image_fields;
   std::string root;
   bool keep_going = false;
@@ -36,15 +37,6 @@ struct BatchOptions {
   bool fsync = false;
   std::string schema;
   std::vector<std::string> fields;
-
-  // Adds -j, --records, --image-field, --root, --keep-going and --total.
-  void add_to(CLI::App& app);
-  // Adds -O, --overwrite, --resume, --fsync, -s and -f.
-  void add_output_to(CLI::App& app);
-  // Throws eq::UsageError for record options given without --records, and for a bad -j or
-  // --total. `tool_options` lists options of the tool itself that make no sense with records
-  // (given as their names, e.g. "--apply"), checked against `app`.
-  void validate(const CLI::App& app, const std::vector<std::string>& not_with_records) const;
 };
 
-}  // namespace eq::batch
+}  // namespace eq::app

@@ -1,7 +1,19 @@
-#include "eq/check/command_line.hpp"
+#include "eq/app/check.hpp"
 
+#include <CLI/CLI.hpp>
 #include <iostream>
 #include <optional>
+#include <string>
+#include <vector>
+
+#include "eq/action/schema.hpp"
+#include "eq/action/uncanon.hpp"
+#include "eq/app/run_tool.hpp"
+#include "eq/app/shared_options.hpp"
+#include "eq/check/inputs.hpp"
+#include "eq/check/verdict.hpp"
+#include "eq/io/frame.hpp"
+#include "eq/tool_options.hpp"
 
 #include "eq/check/canon_audit.hpp"
 #include "eq/check/command_scorer.hpp"
@@ -10,12 +22,14 @@
 #include "eq/check/report.hpp"
 #include "eq/check/runs_audit.hpp"
 #include "eq/check/scorer_audit.hpp"
-#include "eq/cli.hpp"
+#include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/jsonl.hpp"
 
-namespace eq::check {
+namespace eq::app {
 namespace {
+
+using namespace eq::check;  // this file is the front end of check/ alone
 
 const std::vector<std::string> kChecks = {"canon", "policy", "scorer", "runs"};
 
@@ -32,6 +46,92 @@ void check_sheet_path(const std::string& path) {
   if (path == "-")
     throw UsageError("--sheet needs a file name: the report is on standard output");
 }
+
+// The command line of eq-check (eq-check(1)): its four checks, their options, and running the
+// chosen one.
+//
+//   eq-check canon  [common] [inputs] [--tolerance T] [--sheet FILE.png]
+//   eq-check policy [common] [inputs] [schema] [--raw] [tolerances] [--timeout S]
+//                   [--policy-format png|pnm|pam] [--instruction TEXT] [--no-cache] [--stream]
+//                   [--sheet FILE.png] -- COMMAND [ARG...]
+//   eq-check scorer [common] [inputs] [--tolerance T] [--timeout S] [--activations]
+//                   [--scorer-format png|pnm|pam] [--stream] [-- COMMAND [ARG...]]
+//   eq-check runs   [common] [schema] [tolerances] [--root DIR] [LOG]
+// Schema: --preset NAME, -s SCHEMA, -f POINTER=TYPE... (at least one), --bounds FILE,
+// --bounds-key KEY, read as eq-uncanon reads them (action::read_schema). Tolerances, one per
+// unit (verdict.hpp): --pixel-tolerance PX (old spelling --tolerance), --angle-tolerance RAD,
+// --world-tolerance W, --map-tolerance FRACTION, --invariant-tolerance D.
+// Common options: the orbit (-g, --canvas, --fill, --interp, --disk-mask; tool_options.hpp),
+// the scorer (-m, --tie-tolerance, --list-scorers), --max-pixels, --json. Inputs: IMAGE...
+// (files or frame streams), --records FILE (a record stream), --root DIR, --image-field
+// POINTER; with neither IMAGE nor --records, the images come from standard input (and the log
+// of `runs`, when LOG is not given).
+//
+// In `eq-check policy` and `eq-check scorer`, everything after the first "--" is the external
+// command's argument vector, kept away from the option parser, so an image named "--" must be
+// written "./--". Every option is validated before the first image is read, so a usage error
+// never leaves a partial report. run() returns the exit status: 0 no violation, 1 a violation,
+// 2 (runs only) an unreadable record; other trouble is thrown (eq::Error).
+
+class CommandLine {
+ public:
+  // Takes the external command off argv (see above) and returns the argc left for the parser.
+  int take_command(int argc, char** argv);
+  // Declares the checks and their options on `app`.
+  void add_to(CLI::App& app);
+  // Runs the check the parsed command line names.
+  int run();
+
+ private:
+  int run_canon(const OrbitSpec& spec, Scorer& scorer, const io::Limits& limits);
+  int run_policy(const OrbitSpec& spec, Scorer& scorer, const io::Limits& limits);
+  int run_scorer(const OrbitSpec& spec, const io::Limits& limits);
+  int run_runs(const OrbitSpec& spec, Scorer& scorer, const io::Limits& limits);
+  action::Schema schema(const std::string& check) const;
+  Tolerances action_tolerances() const;
+  InputSet inputs() const;
+
+  CLI::App* m_canon = nullptr;
+  CLI::App* m_policy = nullptr;
+  CLI::App* m_scorer = nullptr;
+  CLI::App* m_runs = nullptr;
+  CLI::Option* m_instruction_option = nullptr;
+  std::vector<CLI::Option*> m_pixel_options;
+  std::vector<CLI::Option*> m_world_options;
+  std::vector<CLI::Option*> m_map_options;
+  CLI::Option* m_score_tolerance_option = nullptr;
+  std::vector<std::string> m_command;
+  bool m_command_given = false;
+  std::vector<std::string> m_not_a_check;
+  OrbitOptions m_orbit;
+  ScorerOptions m_scoring;
+  long long m_max_pixels = static_cast<long long>(io::Limits{}.max_pixels);
+  bool m_json = false;
+  bool m_raw = false;
+  bool m_no_cache = false;
+  bool m_stream = false;
+  bool m_activations = false;
+  std::vector<std::string> m_images;
+  std::string m_records;
+  std::string m_root;
+  std::string m_image_field = kDefaultImageField;
+  std::string m_log = "-";
+  std::string m_sheet;
+  std::vector<std::string> m_fields;
+  std::string m_schema;
+  std::string m_policy_format = "png";
+  std::string m_scorer_format = "png";
+  std::string m_instruction;
+  double m_image_tolerance = kDefaultImageTolerance;
+  double m_pixel_tolerance = 0.0;
+  double m_score_tolerance = 0.0;
+  double m_angle_tolerance = kDefaultAngleTolerance;
+  double m_world_tolerance = 0.0;
+  double m_map_tolerance = 0.0;
+  double m_invariant_tolerance = 0.0;
+  action::WorldOptions m_world;  // --preset, --bounds, --bounds-key
+  double m_timeout = 10.0;
+};
 
 }  // namespace
 
@@ -72,10 +172,9 @@ void CommandLine::add_to(CLI::App& app) {
       "The log: JSON Lines of {observation, transform, canonical_action, "
       "executed_action, instruction}. See eq-check(1).");
   for (CLI::App* sub : {m_canon, m_policy, m_scorer, m_runs}) {
-    m_orbit.add_to(*sub);
-    m_scoring.add_to(*sub);
-    sub->add_option("--max-pixels", m_max_pixels, "refuse frames of more pixels")
-        ->capture_default_str();
+    add_orbit_options(*sub, m_orbit);
+    add_scorer_options(*sub, m_scoring);
+    add_max_pixels_option(*sub, m_max_pixels);
     sub->add_flag("--json", m_json, "print one JSON document instead of the table");
     sub->add_option("--root", m_root, "folder for relative paths in records (default: theirs)")
         ->type_name("DIR");
@@ -86,7 +185,8 @@ void CommandLine::add_to(CLI::App& app) {
     sub->add_option("--image-field", m_image_field, "where a record names its image")
         ->type_name("POINTER")
         ->capture_default_str();
-    sub->add_option("IMAGE", m_images, "input images or frame streams (- for stdin)");
+    sub->add_option("IMAGE", m_images, "input images or frame streams (- for stdin)")
+        ->type_name("IMAGE");
   }
   for (CLI::App* sub : {m_canon, m_policy}) {
     sub->add_option("--sheet", m_sheet, "also draw a contact sheet into FILE.png")
@@ -96,15 +196,11 @@ void CommandLine::add_to(CLI::App& app) {
       ->add_option("--tolerance", m_image_tolerance,
                    "mean absolute difference allowed between canonical images of an "
                    "interpolated orbit")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->type_name("T");
   for (CLI::App* sub : {m_policy, m_runs}) {
-    m_world.add_schema_options_to(*sub);
-    sub->add_option("-s,--schema", m_schema, "action schema: a file or inline JSON")
-        ->type_name("SCHEMA");
-    // One value per -f, so that the images after it are not taken for fields.
-    sub->add_option("-f,--field", m_fields, "a schema field POINTER=TYPE[,key=value...]")
-        ->type_name("SPEC")
-        ->allow_extra_args(false);
+    add_schema_options(*sub, m_world);
+    add_action_field_options(*sub, m_schema, m_fields, "the action");
     m_pixel_options.push_back(
         sub->add_option("--pixel-tolerance,--tolerance", m_pixel_tolerance,
                         "pixel tolerance (default 1e-6 for exact orbits, 1.0 for interpolated "
@@ -132,7 +228,8 @@ void CommandLine::add_to(CLI::App& app) {
   for (CLI::App* sub : {m_policy, m_scorer}) {
     sub->add_option("--timeout", m_timeout,
                     "seconds one run of the command may take (with --stream: one answer)")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->type_name("SECONDS");
     sub->add_flag("--stream", m_stream,
                   "start the command once: the frames one after another on its stdin, one JSON "
                   "line per answer on its stdout");
@@ -140,21 +237,29 @@ void CommandLine::add_to(CLI::App& app) {
   m_policy
       ->add_option("--policy-format", m_policy_format,
                    "image format the policy reads: png, pnm or pam")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->type_name("FORMAT");
   m_instruction_option =
-      m_policy->add_option("--instruction", m_instruction, "given to the policy as EQ_INSTRUCTION");
+      m_policy->add_option("--instruction", m_instruction, "given to the policy as EQ_INSTRUCTION")
+          ->type_name("TEXT");
   m_policy->add_flag("--no-cache", m_no_cache,
                      "run the policy again on an image it has already answered");
-  m_score_tolerance_option = m_scorer->add_option(
-      "--tolerance", m_score_tolerance,
-      "score deviation allowed (default 1e-9 for exact orbits, 1e-3 for interpolated ones)");
+  m_score_tolerance_option =
+      m_scorer
+          ->add_option(
+              "--tolerance", m_score_tolerance,
+              "score deviation allowed (default 1e-9 for exact orbits, 1e-3 for interpolated ones)")
+          ->type_name("T");
   m_scorer
       ->add_option("--scorer-format", m_scorer_format,
                    "image format the scorer command reads: png, pnm or pam")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->type_name("FORMAT");
   m_scorer->add_flag("--activations", m_activations,
                      "the command prints activations a_j; scores are s_i = a_{i^-1}");
-  m_runs->add_option("LOG", m_log, "the run log, JSON Lines (- for stdin)")->capture_default_str();
+  m_runs->add_option("LOG", m_log, "the run log, JSON Lines (- for stdin)")
+      ->capture_default_str()
+      ->type_name("LOG");
 }
 
 InputSet CommandLine::inputs() const {
@@ -326,4 +431,15 @@ int CommandLine::run_runs(const OrbitSpec& spec, Scorer& scorer, const io::Limit
   return audit.status();
 }
 
-}  // namespace eq::check
+int check_main(int argc, char** argv) {
+  CLI::App app{
+      "Prove or refute that canonicalization makes images invariant, and scorers and "
+      "policies equivariant; check logs of runs.",
+      "eq-check"};
+  CommandLine command_line;
+  const int parsed = command_line.take_command(argc, argv);
+  command_line.add_to(app);
+  return run_tool(app, parsed, argv, [&] { return command_line.run(); });
+}
+
+}  // namespace eq::app

@@ -1,10 +1,12 @@
-#include "eq/batch/score_job.hpp"
+#include "eq/app/score.hpp"
 
 #include <cerrno>
 #include <cstring>
 #include <memory>
 #include <vector>
 
+#include "eq/app/run_tool.hpp"
+#include "eq/app/shared_options.hpp"
 #include "eq/batch/image_fields.hpp"
 #include "eq/batch/ordered_pool.hpp"
 #include "eq/batch/progress.hpp"
@@ -15,8 +17,21 @@
 #include "eq/io/frame_reader.hpp"
 #include "eq/record.hpp"
 
-namespace eq::batch {
+namespace eq::app {
 namespace {
+
+// The record-stream engine of batch/.
+using batch::count_lines;
+using batch::image_path;
+using batch::ImageField;
+using batch::parse_image_fields;
+using batch::Progress;
+using batch::record_root;
+using batch::RecordRun;
+using batch::resolve_path;
+using batch::run_in_order;
+using batch::run_records;
+using batch::worker_count;
 
 struct ScoreTask {
   int number = 0;
@@ -25,17 +40,7 @@ struct ScoreTask {
 
 }  // namespace
 
-void ScoreOptions::add_to(CLI::App& app) {
-  orbit.add_to(app);
-  scoring.add_to(app);
-  app.add_option("--max-pixels", max_pixels, "refuse frames of more pixels")->capture_default_str();
-  batch.add_to(app);
-  app.add_option("IMAGE", input,
-                 "input image or frame stream, or with --records the record file (- for stdin)");
-}
-
-void ScoreOptions::validate(const CLI::App& app) const {
-  batch.validate(app, {});
+void ScoreOptions::validate() const {
   if (max_pixels < 1)
     throw UsageError("--max-pixels must be at least 1");
   if (batch.image_fields.size() > 1)
@@ -110,4 +115,25 @@ int run_score(const ScoreOptions& o, std::FILE* out) {
   return kExitSuccess;
 }
 
-}  // namespace eq::batch
+int score_main(int argc, char** argv) {
+  CLI::App app{"Score every orbit element of each input frame; print one record per frame.",
+               "eq-score"};
+  ScoreOptions options;
+  add_orbit_options(app, options.orbit);
+  add_scorer_options(app, options.scoring);
+  add_max_pixels_option(app, options.max_pixels);
+  add_batch_options(app, options.batch);
+  app.add_option("IMAGE", options.input,
+                 "input image or frame stream, or with --records the record file (- for stdin)")
+      ->type_name("IMAGE");
+  return run_tool(app, argc, argv, [&] {
+    if (options.scoring.list)
+      return (ScorerOptions::print_list(), 0);
+    take_batch_records(options.batch, app, "IMAGE", options.input);
+    validate_batch_options(options.batch, app, {});
+    options.validate();
+    return run_score(options);
+  });
+}
+
+}  // namespace eq::app
