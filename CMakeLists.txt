@@ -77,8 +77,8 @@ endif()
 if(EQ_UNITY)
   # Batches never span two folders of lib/eq/: a tool links only the objects of libeqlib.a it
   # uses, and a batch is one object, so a batch that mixed folders would pull one folder's code
-  # into tools that use only the other. check/ (eq-check's audits, whose contact sheets call
-  # imgproc, which only eq-check links) would then reach every tool.
+  # into tools that use only the other (check/'s audits, or process/'s child processes, into
+  # every tool).
   # Per folder: ceil(n / EQ_UNITY_BATCH) batches of about equal size.
   foreach(pass count assign)
     foreach(source ${EQ_LIB_SOURCES})
@@ -155,19 +155,14 @@ if(NOT EQ_TORCH STREQUAL "OFF" AND NOT EQ_SANITIZE)
   endif()
 endif()
 
-# One binary per tools/eq-*.cpp, each linking only eqlib (OpenCV core; no imgproc, imgcodecs or
-# dnn). eq-check alone links imgproc, for the text and marks of its contact sheets: it is an
-# audit, run once over many frames, not a stage of a per-frame pipeline.
+# One binary per tools/eq-*.cpp, each linking eqapp and through it eqlib (OpenCV core; no
+# imgproc, imgcodecs or dnn: those are plug-ins, loaded when a frame needs them).
 file(GLOB EQ_TOOL_SOURCES CONFIGURE_DEPENDS tools/eq-*.cpp)
 list(FILTER EQ_TOOL_SOURCES EXCLUDE REGEX "/eq-(dataset|serve)\\.cpp$")  # built below
 foreach(src ${EQ_TOOL_SOURCES})
   get_filename_component(tool ${src} NAME_WE)
   add_executable(${tool} ${src})
   target_link_libraries(${tool} PRIVATE eqapp eq_warnings)
-  if(tool STREQUAL "eq-check")
-    # After eqlib, whose check/ objects need it (eqlib comes through eqapp otherwise, later).
-    target_link_libraries(${tool} PRIVATE eqlib opencv_imgproc)
-  endif()
   if(EQ_PLUGINS)
     add_dependencies(${tool} ${EQ_PLUGINS})
   endif()

@@ -7,7 +7,7 @@
 //   eq-check runs   [options] [LOG]                      a log of runs, record by record
 // Exit status 0: no violation; 1: a violation; 2: trouble. The options are in
 // lib/eq/app/check.cpp, the policy protocol in lib/eq/check/policy.hpp, the scorer protocol in
-// lib/eq/check/command_scorer.hpp, the log format in lib/eq/check/runs_audit.hpp.
+// lib/eq/score/command_scorer.hpp, the log format in lib/eq/check/runs_audit.hpp.
 #include "eq/app/check.hpp"
 
 int main(int argc, char** argv) {

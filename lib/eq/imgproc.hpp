@@ -24,6 +24,8 @@ struct ImgprocPlugin {
   plugin::ImgprocWarpAffineFn warp_affine = nullptr;
   plugin::ImgprocResizeFn resize = nullptr;
   plugin::ImgprocCvtColorFn cvt_color = nullptr;
+  plugin::ImgprocDrawFn draw = nullptr;
+  plugin::ImgprocTextSizeFn text_size = nullptr;
 
   bool loaded() const { return warp_affine != nullptr; }
 };
@@ -42,5 +44,20 @@ cv::Mat warp_affine(const cv::Mat& src, const cv::Matx23d& map, cv::Size size, i
 void resize(const cv::Mat& src, cv::Mat& dst, cv::Size size, int interpolation);
 // cv::cvtColor(src, dst, code); src and dst may be the same matrix.
 void cvt_color(const cv::Mat& src, cv::Mat& dst, int code);
+
+// Drawing, for pictures made for people (eq-check's contact sheets). Colours are in the
+// image's channel order; `line_type` is cv::LINE_8 or cv::LINE_AA; a thickness of cv::FILLED
+// fills. Text is one line in cv::FONT_HERSHEY_SIMPLEX, `at` the start of its baseline.
+void draw_text(cv::Mat& image, const std::string& text, cv::Point at, double font_scale,
+               const cv::Scalar& colour, int thickness, int line_type);
+// The width and height of `text` as draw_text draws it (cv::getTextSize).
+cv::Size text_size(const std::string& text, double font_scale, int thickness);
+void draw_circle(cv::Mat& image, cv::Point centre, int radius, const cv::Scalar& colour,
+                 int thickness, int line_type);
+// cv::arrowedLine from `tail` to `tip`, the head `tip_length` of the arrow's length.
+void draw_arrow(cv::Mat& image, cv::Point tail, cv::Point tip, const cv::Scalar& colour,
+                int thickness, int line_type, double tip_length);
+// cv::rectangle(image, box, colour, thickness): the outline just inside `box`.
+void draw_rectangle(cv::Mat& image, const cv::Rect& box, const cv::Scalar& colour, int thickness);
 
 }  // namespace eq

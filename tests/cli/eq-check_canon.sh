@@ -61,7 +61,7 @@ eq-check canon -g C8 --canvas diagonal --tolerance 255 "$scenes/scene-b.png" >"$
   fail "C8 with a large tolerance: exit $?"
 grep -q "interpolated orbit" "$tmp/c8" || fail "C8 table does not say it is interpolated"
 set +e
-eq-check canon -g C8 --canvas diagonal --tolerance 0 "$scenes/scene-b.png" >"$tmp/c8strict"
+eq-check canon -g C8 --canvas diagonal --image-tolerance 0 "$scenes/scene-b.png" >"$tmp/c8strict"
 status=$?
 set -e
 [ "$status" -eq 1 ] || fail "C8 with tolerance 0: exit $status, wanted 1"

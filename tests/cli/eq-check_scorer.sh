@@ -23,7 +23,7 @@ cat "$tmp/out"
 # Interpolated: small deviations, judged by the tolerance.
 status_of eq-check scorer -g C8 --canvas diagonal --tolerance 0 "$scenes/scene-b.png"
 [ "$status" -eq 1 ] || fail "C8 with tolerance 0: exit $status"
-status_of eq-check scorer -g C8 --canvas diagonal --tolerance 0.05 "$scenes/scene-b.png"
+status_of eq-check scorer -g C8 --canvas diagonal --score-tolerance 0.05 "$scenes/scene-b.png"
 [ "$status" -eq 0 ] || fail "C8 with tolerance 0.05: exit $status"
 
 # The example scorer that eq-canon --scores uses (netpbm frames in): equivariant, since it

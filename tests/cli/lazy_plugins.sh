@@ -1,7 +1,8 @@
 #!/bin/bash
-# What a process loads and flushes: the tools link OpenCV core but not imgproc (eq-check alone
-# does, for its contact sheets); eq_imgproc.so is loaded only when a frame is turned off the
-# pixel grid (C8), never for right-angle turns (C4, D4), and gives the same pixels either way;
+# What a process loads and flushes: the tools link OpenCV core but not imgproc (eq-check's
+# contact sheets draw through the plug-in too); eq_imgproc.so is loaded only when a frame is
+# turned off the pixel grid (C8) or a sheet is drawn, never for right-angle turns (C4, D4), and
+# gives the same pixels either way;
 # eq-canon --records flushes files to disk (fsync) only with --fsync, one per file written.
 set -euo pipefail
 PATH="${EQ_BIN:+$EQ_BIN:}$PATH"
@@ -12,13 +13,12 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 [ -r "$data/chelsea.png" ] || { echo "SKIP: python3-skimage is not installed" >&2; exit 77; }
 
-for tool in eq-orbit eq-score eq-canon eq-uncanon eq-fit; do
+for tool in eq-orbit eq-score eq-canon eq-uncanon eq-fit eq-check eq-dataset; do
   [ "$(ldd "$EQ_BIN/$tool" | grep -c libopencv_imgproc || true)" -eq 0 ] \
     || fail "$tool links opencv_imgproc"
   [ "$(ldd "$EQ_BIN/$tool" | grep -c libopencv_core || true)" -eq 1 ] \
     || fail "$tool does not link opencv_core"
 done
-[ "$(ldd "$EQ_BIN/eq-check" | grep -c libopencv_imgproc)" -eq 1 ] || fail "eq-check lacks imgproc"
 [ "$(ldd "$EQ_BIN/plugins/eq_imgproc.so" | grep -c libopencv_imgproc)" -eq 1 ] \
   || fail "eq_imgproc.so does not link imgproc"
 
@@ -36,6 +36,14 @@ for group in C4 D4; do
   fi
 done
 opened eq-canon -g C8 "$tmp/photo.png" | grep -q 'eq_imgproc.so' || fail "eq-canon -g C8 does not load eq_imgproc.so"
+# eq-check: an audit of right-angle turns loads no imgproc; its contact sheet draws through the
+# plug-in.
+if opened eq-check canon -g C4 "$tmp/photo.png" | grep -q imgproc; then
+  fail "eq-check canon -g C4 loads imgproc"
+fi
+opened eq-check canon -g C4 --sheet "$tmp/sheet.png" "$tmp/photo.png" | grep -q 'eq_imgproc.so' ||
+  fail "eq-check canon --sheet does not load eq_imgproc.so"
+[ -s "$tmp/sheet.png" ] || fail "eq-check canon --sheet wrote no sheet"
 
 # The C8 orbit through the plug-in equals OpenCV's own warpAffine about the canvas centre.
 eq-orbit -g C8 --canvas keep -o pam "$tmp/photo.png" > "$tmp/orbit.pam"

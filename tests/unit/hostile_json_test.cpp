@@ -10,7 +10,7 @@
 
 #include "eq/action/json.hpp"
 #include "eq/action/schema.hpp"
-#include "eq/check/subprocess.hpp"
+#include "eq/process/subprocess.hpp"
 #include "eq/error.hpp"
 #include "eq/json_limits.hpp"
 #include "eq/jsonl.hpp"
@@ -116,7 +116,7 @@ TEST(HostileJson, RecordFileOfNestedExtrasIsRefused) {
 
 // A policy's stderr reaches eq-check's one-line message: control bytes are shown as '?'.
 TEST(HostileJson, PolicyStderrControlBytesAreMadePrintable) {
-  check::ProcessResult result;
+  process::ProcessResult result;
   const char raw[] = "\n  \x1b]0;title\x07 oops\0x\x1b[31m red\t! \n next";
   result.error.assign(raw, sizeof raw - 1);
   EXPECT_EQ(result.first_error_line(), "?]0;title? oops?x?[31m red\t!");

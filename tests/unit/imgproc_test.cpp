@@ -71,6 +71,34 @@ TEST(Imgproc, ResizeAndCvtColorAreOpenCVs) {
   }
 }
 
+TEST(Imgproc, DrawingIsOpenCVsDrawing) {
+  REQUIRE_IMGPROC_PLUGIN();
+  const cv::Mat canvas = eq::test::random_image({97, 61}, CV_8UC3, 4);
+  const cv::Scalar colour(250, 40, 90);
+  for (const int line : {cv::LINE_8, cv::LINE_AA}) {
+    cv::Mat want = canvas.clone(), got = canvas.clone();
+    cv::putText(want, "eq-check 0.42 FAIL", {3, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.42, colour, 1,
+                line);
+    draw_text(got, "eq-check 0.42 FAIL", {3, 30}, 0.42, colour, 1, line);
+    EXPECT_TRUE(same_bytes(got, want)) << "text, line type " << line;
+    for (const int thickness : {2, static_cast<int>(cv::FILLED)}) {
+      cv::circle(want, {40, 20}, 7, colour, thickness, line);
+      draw_circle(got, {40, 20}, 7, colour, thickness, line);
+      EXPECT_TRUE(same_bytes(got, want)) << "circle " << thickness << ", line type " << line;
+    }
+    cv::arrowedLine(want, {10, 50}, {50, 80}, colour, 2, line, 0, 0.3);
+    draw_arrow(got, {10, 50}, {50, 80}, colour, 2, line, 0.3);
+    EXPECT_TRUE(same_bytes(got, want)) << "arrow, line type " << line;
+  }
+  cv::Mat want = canvas.clone(), got = canvas.clone();
+  cv::rectangle(want, cv::Rect(5, 6, 30, 40), colour, 3);
+  draw_rectangle(got, cv::Rect(5, 6, 30, 40), colour, 3);
+  EXPECT_TRUE(same_bytes(got, want)) << "rectangle";
+  int baseline = 0;
+  EXPECT_EQ(text_size("canon C4 element 3", 0.48, 1),
+            cv::getTextSize("canon C4 element 3", cv::FONT_HERSHEY_SIMPLEX, 0.48, 1, &baseline));
+}
+
 TEST(Imgproc, OpenCVsFailuresBecomeErrors) {
   REQUIRE_IMGPROC_PLUGIN();
   const cv::Mat grey(4, 4, CV_8UC1, cv::Scalar(3));

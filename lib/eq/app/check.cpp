@@ -16,7 +16,6 @@
 #include "eq/tool_options.hpp"
 
 #include "eq/check/canon_audit.hpp"
-#include "eq/check/command_scorer.hpp"
 #include "eq/check/contact_sheet.hpp"
 #include "eq/check/policy_audit.hpp"
 #include "eq/check/report.hpp"
@@ -25,6 +24,7 @@
 #include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/jsonl.hpp"
+#include "eq/score/command_scorer.hpp"
 
 namespace eq::app {
 namespace {
@@ -50,17 +50,18 @@ void check_sheet_path(const std::string& path) {
 // The command line of eq-check (eq-check(1)): its four checks, their options, and running the
 // chosen one.
 //
-//   eq-check canon  [common] [inputs] [--tolerance T] [--sheet FILE.png]
+//   eq-check canon  [common] [inputs] [--image-tolerance LEVELS] [--sheet FILE.png]
 //   eq-check policy [common] [inputs] [schema] [--raw] [tolerances] [--timeout S]
 //                   [--policy-format png|pnm|pam] [--instruction TEXT] [--no-cache] [--stream]
 //                   [--sheet FILE.png] -- COMMAND [ARG...]
-//   eq-check scorer [common] [inputs] [--tolerance T] [--timeout S] [--activations]
+//   eq-check scorer [common] [inputs] [--score-tolerance T] [--timeout S] [--activations]
 //                   [--scorer-format png|pnm|pam] [--stream] [-- COMMAND [ARG...]]
 //   eq-check runs   [common] [schema] [tolerances] [--root DIR] [LOG]
 // Schema: --preset NAME, -s SCHEMA, -f POINTER=TYPE... (at least one), --bounds FILE,
 // --bounds-key KEY, read as eq-uncanon reads them (action::read_schema). Tolerances, one per
 // unit (verdict.hpp): --pixel-tolerance PX (old spelling --tolerance), --angle-tolerance RAD,
-// --world-tolerance W, --map-tolerance FRACTION, --invariant-tolerance D.
+// --world-tolerance W, --map-tolerance FRACTION, --invariant-tolerance D. Each tolerance is
+// named by its unit; --tolerance, the old spelling of each check's first one, is still read.
 // Common options: the orbit (-g, --canvas, --fill, --interp, --disk-mask; tool_options.hpp),
 // the scorer (-m, --tie-tolerance, --list-scorers), --max-pixels, --json. Inputs: IMAGE...
 // (files or frame streams), --records FILE (a record stream), --root DIR, --image-field
@@ -193,9 +194,9 @@ void CommandLine::add_to(CLI::App& app) {
         ->type_name("FILE");
   }
   m_canon
-      ->add_option("--tolerance", m_image_tolerance,
-                   "mean absolute difference allowed between canonical images of an "
-                   "interpolated orbit")
+      ->add_option("--image-tolerance,--tolerance", m_image_tolerance,
+                   "mean absolute difference (in sample units) allowed between canonical "
+                   "images of an interpolated orbit (--tolerance is the old spelling)")
       ->capture_default_str()
       ->type_name("T");
   for (CLI::App* sub : {m_policy, m_runs}) {
@@ -247,8 +248,9 @@ void CommandLine::add_to(CLI::App& app) {
   m_score_tolerance_option =
       m_scorer
           ->add_option(
-              "--tolerance", m_score_tolerance,
-              "score deviation allowed (default 1e-9 for exact orbits, 1e-3 for interpolated ones)")
+              "--score-tolerance,--tolerance", m_score_tolerance,
+              "score deviation allowed, in score units (default 1e-9 for exact orbits, 1e-3 for "
+              "interpolated ones; --tolerance is the old spelling)")
           ->type_name("T");
   m_scorer
       ->add_option("--scorer-format", m_scorer_format,

@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgproc.hpp>
+#include <opencv2/imgproc.hpp>  // constants only: the calls go through eq/imgproc.hpp
 
+#include "eq/imgproc.hpp"
 #include "eq/io/frame_writer.hpp"
 
 namespace eq::check {
@@ -17,11 +18,10 @@ const cv::Scalar kBackground{32, 32, 32};
 const cv::Scalar kText{230, 230, 230};
 const cv::Scalar kSelected{64, 220, 64};
 const cv::Scalar kFailed{255, 40, 40};
-constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 void text(cv::Mat& sheet, const std::string& s, cv::Point at, double size = 0.42,
           const cv::Scalar& colour = kText) {
-  cv::putText(sheet, s, at, kFont, size, colour, 1, cv::LINE_AA);
+  draw_text(sheet, s, at, size, colour, 1, cv::LINE_AA);
 }
 
 cv::Point to_thumb(const cv::Point2d& p, double scale, cv::Point origin) {
@@ -33,10 +33,10 @@ void draw_mark(cv::Mat& sheet, const SheetMark& m, double scale, cv::Point origi
   const cv::Point at = to_thumb(m.at, scale, origin);
   if (m.kind == SheetMark::Kind::point) {
     if (m.hollow) {
-      cv::circle(sheet, at, 7, m.colour, 2, cv::LINE_AA);
+      draw_circle(sheet, at, 7, m.colour, 2, cv::LINE_AA);
     } else {
-      cv::circle(sheet, at, 4, cv::Scalar(0, 0, 0), cv::FILLED, cv::LINE_AA);
-      cv::circle(sheet, at, 3, m.colour, cv::FILLED, cv::LINE_AA);
+      draw_circle(sheet, at, 4, cv::Scalar(0, 0, 0), cv::FILLED, cv::LINE_AA);
+      draw_circle(sheet, at, 3, m.colour, cv::FILLED, cv::LINE_AA);
     }
     return;
   }
@@ -44,7 +44,7 @@ void draw_mark(cv::Mat& sheet, const SheetMark& m, double scale, cv::Point origi
   const double length = m.hollow ? 26.0 : 20.0;
   const cv::Point tip(at.x + static_cast<int>(std::lround(length * std::cos(m.angle))),
                       at.y - static_cast<int>(std::lround(length * std::sin(m.angle))));
-  cv::arrowedLine(sheet, at, tip, m.colour, m.hollow ? 1 : 2, cv::LINE_AA, 0, 0.3);
+  draw_arrow(sheet, at, tip, m.colour, m.hollow ? 1 : 2, cv::LINE_AA, 0.3);
 }
 
 }  // namespace
@@ -62,13 +62,13 @@ cv::Mat display_image(const cv::Mat& image) {
     image.convertTo(out, CV_8U, 255.0 / span, -lo * 255.0 / span);
   }
   if (out.channels() == 1) {
-    cv::cvtColor(out, out, cv::COLOR_GRAY2RGB);
+    cvt_color(out, out, cv::COLOR_GRAY2RGB);
   } else if (out.channels() == 2) {
     std::vector<cv::Mat> planes;
     cv::split(out, planes);
-    cv::cvtColor(planes[0], out, cv::COLOR_GRAY2RGB);
+    cvt_color(planes[0], out, cv::COLOR_GRAY2RGB);
   } else if (out.channels() == 4) {
-    cv::cvtColor(out, out, cv::COLOR_RGBA2RGB);
+    cvt_color(out, out, cv::COLOR_RGBA2RGB);
   }
   return out;
 }
@@ -89,8 +89,7 @@ void ContactSheet::add_row(const std::string& title, const std::vector<SheetTile
     const cv::Size size(std::max(1, static_cast<int>(std::lround(shown.cols * thumb.scale))),
                         std::max(1, static_cast<int>(std::lround(shown.rows * thumb.scale))));
     // Area averaging when shrinking; nearest when enlarging, so that small images stay crisp.
-    cv::resize(shown, thumb.image, size, 0, 0,
-               thumb.scale < 1 ? cv::INTER_AREA : cv::INTER_NEAREST);
+    resize(shown, thumb.image, size, thumb.scale < 1 ? cv::INTER_AREA : cv::INTER_NEAREST);
     thumb.tile = tile;
     thumb.tile.image.release();
     row.thumbs.push_back(std::move(thumb));
@@ -107,8 +106,7 @@ cv::Mat ContactSheet::render() const {
   // Wide enough for the tiles, the legend and every title (texts are never cut off).
   int width = std::max(kGap + static_cast<int>(columns) * cell, 640);
   auto widen_for = [&](const std::string& s, double size) {
-    int baseline = 0;
-    width = std::max(width, 2 * kGap + cv::getTextSize(s, kFont, size, 1, &baseline).width);
+    width = std::max(width, 2 * kGap + text_size(s, size, 1).width);
   };
   widen_for(m_legend + " (00 more rows not drawn)", 0.42);
   for (const Row& row : m_rows)
@@ -132,10 +130,10 @@ cv::Mat ContactSheet::render() const {
       thumb.image.copyTo(sheet(cv::Rect(origin, thumb.image.size())));
       const cv::Rect box(origin.x - 1, origin.y - 1, thumb.image.cols + 2, thumb.image.rows + 2);
       if (thumb.tile.failed) {
-        cv::rectangle(sheet, box - cv::Point(3, 3) + cv::Size(6, 6), kFailed, 3);
+        draw_rectangle(sheet, box - cv::Point(3, 3) + cv::Size(6, 6), kFailed, 3);
       }
       if (thumb.tile.selected)
-        cv::rectangle(sheet, box, kSelected, 2);
+        draw_rectangle(sheet, box, kSelected, 2);
       for (const SheetMark& mark : thumb.tile.marks)
         draw_mark(sheet, mark, thumb.scale, origin);
       // The caption says it too: at thumbnail scale the red outline of a failed canonical

@@ -64,38 +64,21 @@ nlohmann::ordered_json parse_action(const std::string& text, const std::string& 
   check_json_limits(text, who + " printed an action on " + context + " that");
   nlohmann::ordered_json action = nlohmann::ordered_json::parse(text, nullptr, false);
   if (action.is_discarded()) {
-    throw Error(who + " printed " + excerpt(text.substr(begin)) + " on " + context +
+    throw Error(who + " printed " + process::excerpt(text.substr(begin)) + " on " + context +
                 ", which is not one JSON document" + said);
   }
   return action;
 }
 
-std::string with_stderr(const ProcessResult& result) {
-  return stderr_says(result.first_error_line());
+std::string with_stderr(const process::ProcessResult& result) {
+  return process::stderr_says(result.first_error_line());
 }
 
 }  // namespace
 
-void check_command(const std::vector<std::string>& argv, io::Format format, double timeout_seconds,
-                   const std::string& what) {
-  if (argv.empty())
-    throw UsageError("no " + what + " command given after '--'");
-  if (format != io::Format::png && format != io::Format::pnm && format != io::Format::pam) {
-    throw UsageError("the " + what + " format must be png, pnm or pam, not " +
-                     quote(io::to_string(format)));
-  }
-  if (!(timeout_seconds > 0 && timeout_seconds <= kMaxTimeoutSeconds)) {
-    std::ostringstream value;
-    value << timeout_seconds;
-    throw UsageError("--timeout must be a number of seconds in (0, " +
-                     std::to_string(static_cast<long>(kMaxTimeoutSeconds)) + "], not " +
-                     quote(value.str()));
-  }
-}
-
 CommandPolicy::CommandPolicy(PolicyCommand command)
     : CachingPolicy(command.cache), m_command(std::move(command)) {
-  check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "policy");
+  process::check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "policy");
   m_uses_file = std::find(m_command.argv.begin() + 1, m_command.argv.end(), kImagePlaceholder) !=
                 m_command.argv.end();
 }
@@ -143,7 +126,7 @@ void CachingPolicy::forget() {
 nlohmann::ordered_json CommandPolicy::run(const cv::Mat& image, const std::string& context) {
   std::string encoded = encode_for_policy(image, m_command.format, context);
 
-  ProcessOptions options;
+  process::ProcessOptions options;
   options.timeout_seconds = m_command.timeout_seconds;
   options.max_output = kMaxActionBytes;
   options.environment.push_back(instruction_variable(m_command));
@@ -160,8 +143,8 @@ nlohmann::ordered_json CommandPolicy::run(const cv::Mat& image, const std::strin
     options.input = std::move(encoded);
   }
 
-  const ProcessResult result = run_process(argv, options);
-  const std::string who = "the policy " + quote(program_name(m_command.argv));
+  const process::ProcessResult result = process::run_process(argv, options);
+  const std::string who = "the policy " + quote(process::program_name(m_command.argv));
   if (!result.succeeded()) {
     throw Error(who + " " + result.describe(options) + " on " + context + with_stderr(result));
   }
@@ -170,7 +153,7 @@ nlohmann::ordered_json CommandPolicy::run(const cv::Mat& image, const std::strin
 
 StreamPolicy::StreamPolicy(PolicyCommand command)
     : CachingPolicy(command.cache), m_command(std::move(command)) {
-  check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "policy");
+  process::check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "policy");
   if (std::find(m_command.argv.begin() + 1, m_command.argv.end(), kImagePlaceholder) !=
       m_command.argv.end()) {
     throw UsageError("--stream gives the policy its frames on standard input: drop the \"" +
@@ -187,19 +170,19 @@ void StreamPolicy::finish() {
 
 nlohmann::ordered_json StreamPolicy::run(const cv::Mat& image, const std::string& context) {
   const std::string frame = encode_for_policy(image, m_command.format, context);
-  const std::string who = "the policy " + quote(program_name(m_command.argv));
+  const std::string who = "the policy " + quote(process::program_name(m_command.argv));
   if (!m_process) {
-    StreamOptions options;
+    process::StreamOptions options;
     options.timeout_seconds = m_command.timeout_seconds;
     options.max_line = kMaxActionBytes;
     options.environment.push_back(instruction_variable(m_command));
-    m_process = std::make_unique<StreamProcess>(m_command.argv, options, who);
+    m_process = std::make_unique<process::StreamProcess>(m_command.argv, options, who);
     ++m_starts;
   }
   const std::string where =
       "frame " + std::to_string(m_process->exchanges() + 1) + " (" + context + ")";
   const std::string line = m_process->exchange(frame, where);
-  return parse_action(line, who, where, stderr_says(m_process->first_error_line()));
+  return parse_action(line, who, where, process::stderr_says(m_process->first_error_line()));
 }
 
 }  // namespace eq::check

@@ -31,9 +31,10 @@
 #include <string>
 #include <vector>
 
-#include "eq/check/stream_process.hpp"
-#include "eq/check/subprocess.hpp"
 #include "eq/io/frame.hpp"
+#include "eq/process/external_command.hpp"
+#include "eq/process/stream_process.hpp"
+#include "eq/process/subprocess.hpp"
 
 namespace eq::check {
 
@@ -47,14 +48,7 @@ struct PolicyCommand {
 
 // The argument that stands for the image file.
 inline constexpr const char* kImagePlaceholder = "{}";
-inline constexpr std::size_t kMaxActionBytes = 1u << 20;
-inline constexpr double kMaxTimeoutSeconds = 86400.0;
-
-// Checks the command of an external program eq-check runs (`what`: "policy" or "scorer"):
-// throws eq::UsageError for an empty argv, a frame format other than png, pnm or pam, or a
-// timeout outside (0, kMaxTimeoutSeconds], naming the bad value.
-void check_command(const std::vector<std::string>& argv, io::Format format, double timeout_seconds,
-                   const std::string& what);
+inline constexpr std::size_t kMaxActionBytes = process::kMaxAnswerBytes;
 
 class Policy {
  public:
@@ -113,7 +107,7 @@ class CommandPolicy : public CachingPolicy {
 };
 
 // A persistent policy (eq-check policy --stream): the command is started once, at the first
-// image it is given, and speaks the stream protocol (stream_process.hpp): every image it is
+// image it is given, and speaks the stream protocol (process/stream_process.hpp): every image it is
 // given is one frame on its stdin, in the policy format, one after another, and its answer is
 // one JSON document on one line of its stdout. EQ_INSTRUCTION is set (or removed) as for
 // CommandPolicy, once for the whole run. timeout_seconds bounds each frame's answer and the
@@ -141,7 +135,7 @@ class StreamPolicy : public CachingPolicy {
   nlohmann::ordered_json run(const cv::Mat& image, const std::string& context) override;
 
   PolicyCommand m_command;
-  std::unique_ptr<StreamProcess> m_process;
+  std::unique_ptr<process::StreamProcess> m_process;
   int m_starts = 0;
 };
 

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "eq/plugin/imgproc_abi.hpp"
@@ -66,6 +67,45 @@ __attribute__((visibility("default"))) int eq_imgproc_resize(const cv::Mat* src,
 __attribute__((visibility("default"))) int eq_imgproc_cvt_color(const cv::Mat* src, cv::Mat* dst,
                                                                 int code, ImgprocMessage* message) {
   return guarded(message, [&] { cv::cvtColor(*src, *dst, code); });
+}
+
+__attribute__((visibility("default"))) int eq_imgproc_draw(cv::Mat* image,
+                                                           const ImgprocShape* shape,
+                                                           ImgprocMessage* message) {
+  return guarded(message, [&] {
+    const ImgprocShape& s = *shape;
+    const cv::Scalar colour(s.colour[0], s.colour[1], s.colour[2], s.colour[3]);
+    const cv::Point from(s.x0, s.y0), to(s.x1, s.y1);
+    switch (s.kind) {
+      case ImgprocShape::text:
+        cv::putText(*image, s.string ? s.string : "", from, cv::FONT_HERSHEY_SIMPLEX, s.font_scale,
+                    colour, s.thickness, s.line_type);
+        return;
+      case ImgprocShape::circle:
+        cv::circle(*image, from, s.radius, colour, s.thickness, s.line_type);
+        return;
+      case ImgprocShape::arrow:
+        cv::arrowedLine(*image, from, to, colour, s.thickness, s.line_type, 0, s.tip_length);
+        return;
+      case ImgprocShape::rectangle:
+        cv::rectangle(*image, from, to, colour, s.thickness, s.line_type);
+        return;
+    }
+    throw std::invalid_argument("unknown shape kind " + std::to_string(s.kind));
+  });
+}
+
+__attribute__((visibility("default"))) int eq_imgproc_text_size(const char* string,
+                                                                double font_scale, int thickness,
+                                                                int* width, int* height,
+                                                                ImgprocMessage* message) {
+  return guarded(message, [&] {
+    int baseline = 0;
+    const cv::Size size =
+        cv::getTextSize(string, cv::FONT_HERSHEY_SIMPLEX, font_scale, thickness, &baseline);
+    *width = size.width;
+    *height = size.height;
+  });
 }
 
 }  // extern "C"

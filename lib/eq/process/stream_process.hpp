@@ -33,9 +33,9 @@
 #include <string>
 #include <vector>
 
-#include "eq/check/subprocess.hpp"
+#include "eq/process/subprocess.hpp"
 
-namespace eq::check {
+namespace eq::process {
 
 struct StreamOptions {
   double timeout_seconds = 10.0;    // per exchange, and for the exit after finish()'s EOF; > 0
@@ -98,4 +98,4 @@ class StreamProcess {
   std::string m_error;    // the beginning of stderr
 };
 
-}  // namespace eq::check
+}  // namespace eq::process

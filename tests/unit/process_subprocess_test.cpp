@@ -1,4 +1,4 @@
-#include "eq/check/subprocess.hpp"
+#include "eq/process/subprocess.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 #include "eq/error.hpp"
 
-namespace eq::check {
+namespace eq::process {
 namespace {
 
 using End = ProcessResult::End;
@@ -163,4 +163,4 @@ TEST(CheckSubprocess, TheChildGetsTheDefaultSigpipe) {
 }
 
 }  // namespace
-}  // namespace eq::check
+}  // namespace eq::process

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace eq::check {
+namespace eq::process {
 
 struct ProcessOptions {
   std::optional<std::string> input;   // bytes for stdin; none = /dev/null
@@ -106,4 +106,4 @@ class IgnoreSigpipe {
   struct ::sigaction m_saved {};
 };
 
-}  // namespace eq::check
+}  // namespace eq::process

@@ -1,4 +1,4 @@
-#include "eq/check/stream_process.hpp"
+#include "eq/process/stream_process.hpp"
 
 #include <poll.h>
 #include <signal.h>
@@ -12,7 +12,7 @@
 
 #include "eq/error.hpp"
 
-namespace eq::check {
+namespace eq::process {
 namespace {
 
 bool blank(const std::string& line) {
@@ -266,4 +266,4 @@ void StreamProcess::finish() {
   close_fd(m_err);
 }
 
-}  // namespace eq::check
+}  // namespace eq::process

@@ -1,18 +1,22 @@
-#include "eq/check/command_scorer.hpp"
+#include "eq/score/command_scorer.hpp"
 
 #include <nlohmann/json.hpp>
 
-#include "eq/check/policy.hpp"
-#include "eq/check/subprocess.hpp"
 #include "eq/error.hpp"
 #include "eq/io/frame_writer.hpp"
 #include "eq/json_limits.hpp"
+#include "eq/process/external_command.hpp"
+#include "eq/process/subprocess.hpp"
 #include "eq/scores_input.hpp"
 
-namespace eq::check {
+namespace eq {
+
+using process::kMaxAnswerBytes;
+using process::program_name;
+using process::stderr_says;
 
 CommandScorer::CommandScorer(ScorerCommand command) : m_command(std::move(command)) {
-  check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "scorer");
+  process::check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "scorer");
 }
 
 std::string CommandScorer::name() const {
@@ -29,10 +33,10 @@ std::string CommandScorer::ask(std::string stream, int frames, std::string& said
   ++m_runs;
   if (m_command.stream) {
     if (!m_process) {
-      StreamOptions options;
+      process::StreamOptions options;
       options.timeout_seconds = m_command.timeout_seconds;
-      options.max_line = kMaxActionBytes;
-      m_process = std::make_unique<StreamProcess>(m_command.argv, options, who);
+      options.max_line = kMaxAnswerBytes;
+      m_process = std::make_unique<process::StreamProcess>(m_command.argv, options, who);
       ++m_starts;
     }
     const int first = m_process->exchanges() * frames + 1;
@@ -42,12 +46,12 @@ std::string CommandScorer::ask(std::string stream, int frames, std::string& said
     said = stderr_says(m_process->first_error_line());
     return line;
   }
-  ProcessOptions options;
+  process::ProcessOptions options;
   options.timeout_seconds = m_command.timeout_seconds;
-  options.max_output = kMaxActionBytes;
+  options.max_output = kMaxAnswerBytes;
   options.input = std::move(stream);
   ++m_starts;
-  const ProcessResult result = run_process(m_command.argv, options);
+  const process::ProcessResult result = process::run_process(m_command.argv, options);
   said = stderr_says(result.first_error_line());
   if (!result.succeeded())
     throw Error(who + " " + result.describe(options) + said);
@@ -94,4 +98,4 @@ std::vector<double> CommandScorer::score(const Orbit& orbit) {
   return numbers;
 }
 
-}  // namespace eq::check
+}  // namespace eq

@@ -1,4 +1,4 @@
-#include "eq/check/subprocess.hpp"
+#include "eq/process/subprocess.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -17,7 +17,7 @@
 
 extern char** environ;
 
-namespace eq::check {
+namespace eq::process {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -388,4 +388,4 @@ ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOpt
   return result;
 }
 
-}  // namespace eq::check
+}  // namespace eq::process

@@ -1,7 +1,7 @@
-// The stream protocol with real child processes: StreamProcess (every way a persistent child can
-// go wrong), StreamPolicy (frames in the policy format, one JSON line each, the cache, the
-// instruction) and CommandScorer's stream mode (one line per orbit).
-#include "eq/check/stream_process.hpp"
+// The stream protocol with real child processes: process::StreamProcess (every way a persistent
+// child can go wrong), StreamPolicy (frames in the policy format, one JSON line each, the cache,
+// the instruction) and eq::CommandScorer's stream mode (one line per orbit).
+#include "eq/process/stream_process.hpp"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -15,10 +15,10 @@
 #include <sstream>
 #include <thread>
 
-#include "eq/check/command_scorer.hpp"
 #include "eq/check/policy.hpp"
 #include "eq/error.hpp"
 #include "eq/orbit.hpp"
+#include "eq/score/command_scorer.hpp"
 #include "test_support.hpp"
 
 namespace eq::check {
@@ -48,8 +48,8 @@ int lines_of(const std::string& path) {
   return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
 }
 
-StreamOptions quick(double timeout = 5.0) {
-  StreamOptions options;
+process::StreamOptions quick(double timeout = 5.0) {
+  process::StreamOptions options;
   options.timeout_seconds = timeout;
   return options;
 }
@@ -65,11 +65,12 @@ std::vector<std::string> echo_child(int at = 0, const std::string& script = "") 
 TEST(CheckStreamProcess, AnswersEachInputWithOneLineAndStartsOnce) {
   const std::string starts = stream_temp_path("starts");
   fs::remove(starts);
-  StreamProcess child({"sh", "-c",
-                       "echo $$ >>\"$0\"; while read -r x; do printf '{\"got\":\"%s\"}\\n' \"$x\"; "
-                       "done",
-                       starts},
-                      quick(), "the child 'sh'");
+  process::StreamProcess child(
+      {"sh", "-c",
+       "echo $$ >>\"$0\"; while read -r x; do printf '{\"got\":\"%s\"}\\n' \"$x\"; "
+       "done",
+       starts},
+      quick(), "the child 'sh'");
   for (int i = 1; i <= 5; ++i) {
     EXPECT_EQ(child.exchange(std::to_string(i) + "\n", "input " + std::to_string(i)),
               "{\"got\":\"" + std::to_string(i) + "\"}");
@@ -81,7 +82,7 @@ TEST(CheckStreamProcess, AnswersEachInputWithOneLineAndStartsOnce) {
 }
 
 TEST(CheckStreamProcess, SkipsBlankLinesAndTrimsTheAnswer) {
-  StreamProcess child(
+  process::StreamProcess child(
       {"sh", "-c", "while read -r x; do printf '\\n  \\r\\n\\t[%s] \\r\\n' \"$x\"; done"}, quick(),
       "the child");
   EXPECT_EQ(child.exchange("7\n", "input 1"), "[7]");
@@ -91,8 +92,8 @@ TEST(CheckStreamProcess, SkipsBlankLinesAndTrimsTheAnswer) {
 
 TEST(CheckStreamProcess, ATimeoutKillsTheWholeProcessGroup) {
   const std::string grandchild = stream_temp_path("grandchild");
-  StreamProcess child(echo_child(2, "sleep 30 & echo $! >\"" + grandchild + "\"; wait"), quick(1.5),
-                      "the child 'sh'");
+  process::StreamProcess child(echo_child(2, "sleep 30 & echo $! >\"" + grandchild + "\"; wait"),
+                               quick(1.5), "the child 'sh'");
   EXPECT_EQ(child.exchange("1\n", "input 1"), "{\"got\":\"1\"}");
   const auto start = Clock::now();
   const std::string message = test::error_of([&] { child.exchange("2\n", "input 2"); });
@@ -124,8 +125,8 @@ TEST(CheckStreamProcess, ATimeoutKillsTheWholeProcessGroup) {
 }
 
 TEST(CheckStreamProcess, ACrashMidStreamNamesTheInputAndQuotesStderr) {
-  StreamProcess child(echo_child(3, "echo 'it hurts' >&2; kill -SEGV $$"), quick(),
-                      "the child 'sh'");
+  process::StreamProcess child(echo_child(3, "echo 'it hurts' >&2; kill -SEGV $$"), quick(),
+                               "the child 'sh'");
   child.exchange("1\n", "input 1");
   child.exchange("2\n", "input 2");
   const std::string message = test::error_of([&] { child.exchange("3\n", "input 3"); });
@@ -135,7 +136,7 @@ TEST(CheckStreamProcess, ACrashMidStreamNamesTheInputAndQuotesStderr) {
 }
 
 TEST(CheckStreamProcess, AnExitMidStreamIsTrouble) {
-  StreamProcess child(echo_child(2, "exit 3"), quick(), "the child");
+  process::StreamProcess child(echo_child(2, "exit 3"), quick(), "the child");
   child.exchange("1\n", "input 1");
   EXPECT_EQ(test::error_of([&] { child.exchange("2\n", "input 2"); }),
             "the child exited with status 3 on input 2 before it answered (nothing on stderr)");
@@ -143,7 +144,7 @@ TEST(CheckStreamProcess, AnExitMidStreamIsTrouble) {
 
 TEST(CheckStreamProcess, AMissingLineIsATimeoutOfThatInput) {
   // Lock-step: the next input is not sent before the answer, so a line left out is waited for.
-  StreamProcess child(
+  process::StreamProcess child(
       {"sh", "-c", "n=0; while read -r x; do n=$((n+1)); [ $n -eq 2 ] || echo ok; done"},
       quick(1.5), "the child");
   child.exchange("1\n", "input 1");
@@ -153,10 +154,10 @@ TEST(CheckStreamProcess, AMissingLineIsATimeoutOfThatInput) {
 
 TEST(CheckStreamProcess, TwoLinesAtOnceAreTrouble) {
   // One printf, one write: both lines arrive together.
-  StreamProcess child({"sh", "-c",
-                       "n=0; while read -r x; do n=$((n+1)); if [ $n -eq 2 ]; then "
-                       "printf '[two]\\n[lines]\\n'; else echo \"[$n]\"; fi; done"},
-                      quick(), "the child");
+  process::StreamProcess child({"sh", "-c",
+                                "n=0; while read -r x; do n=$((n+1)); if [ $n -eq 2 ]; then "
+                                "printf '[two]\\n[lines]\\n'; else echo \"[$n]\"; fi; done"},
+                               quick(), "the child");
   child.exchange("1\n", "input 1");
   EXPECT_EQ(test::error_of([&] { child.exchange("2\n", "input 2"); }),
             "the child printed two lines for input 2: \"[two]\", then \"[lines]\" (nothing on "
@@ -164,10 +165,10 @@ TEST(CheckStreamProcess, TwoLinesAtOnceAreTrouble) {
 }
 
 TEST(CheckStreamProcess, ALateExtraLineIsFoundWhenTheNextInputIsDue) {
-  StreamProcess child({"sh", "-c",
-                       "n=0; while read -r x; do n=$((n+1)); echo \"[$n]\"; "
-                       "if [ $n -eq 2 ]; then sleep 0.2; echo '[late]'; fi; done"},
-                      quick(), "the child");
+  process::StreamProcess child({"sh", "-c",
+                                "n=0; while read -r x; do n=$((n+1)); echo \"[$n]\"; "
+                                "if [ $n -eq 2 ]; then sleep 0.2; echo '[late]'; fi; done"},
+                               quick(), "the child");
   child.exchange("1\n", "input 1");
   EXPECT_EQ(child.exchange("2\n", "input 2"), "[2]");
   usleep(600 * 1000);
@@ -177,8 +178,8 @@ TEST(CheckStreamProcess, ALateExtraLineIsFoundWhenTheNextInputIsDue) {
 }
 
 TEST(CheckStreamProcess, OutputAfterTheLastAnswerIsFoundAtTheEnd) {
-  StreamProcess child({"sh", "-c", "while read -r x; do echo \"[$x]\"; done; echo bye"}, quick(),
-                      "the child");
+  process::StreamProcess child({"sh", "-c", "while read -r x; do echo \"[$x]\"; done; echo bye"},
+                               quick(), "the child");
   child.exchange("1\n", "input 1");
   child.exchange("2\n", "input 2");
   EXPECT_EQ(test::error_of([&] { child.finish(); }),
@@ -188,8 +189,9 @@ TEST(CheckStreamProcess, OutputAfterTheLastAnswerIsFoundAtTheEnd) {
 
 TEST(CheckStreamProcess, TheExitAtTheEndMustBeZeroAndInTime) {
   {
-    StreamProcess child({"sh", "-c", "while read -r x; do echo ok; done; echo done >&2; exit 4"},
-                        quick(), "the child");
+    process::StreamProcess child(
+        {"sh", "-c", "while read -r x; do echo ok; done; echo done >&2; exit 4"}, quick(),
+        "the child");
     child.exchange("1\n", "input 1");
     child.exchange("2\n", "input 2");
     EXPECT_EQ(test::error_of([&] { child.finish(); }),
@@ -197,8 +199,9 @@ TEST(CheckStreamProcess, TheExitAtTheEndMustBeZeroAndInTime) {
               "stderr says: done");
   }
   {
-    StreamProcess child({"sh", "-c", "read -r x; echo ok; trap '' TERM; while :; do sleep 1; done"},
-                        quick(1.5), "the child");
+    process::StreamProcess child(
+        {"sh", "-c", "read -r x; echo ok; trap '' TERM; while :; do sleep 1; done"}, quick(1.5),
+        "the child");
     child.exchange("1\n", "input 1");
     const auto start = Clock::now();
     EXPECT_EQ(test::error_of([&] { child.finish(); }),
@@ -209,14 +212,14 @@ TEST(CheckStreamProcess, TheExitAtTheEndMustBeZeroAndInTime) {
 }
 
 TEST(CheckStreamProcess, AnAnswerWithoutNewlineBeforeExitingIsNoAnswer) {
-  StreamProcess child({"sh", "-c", "read -r x; printf '{\"a\":1}'"}, quick(), "the child");
+  process::StreamProcess child({"sh", "-c", "read -r x; printf '{\"a\":1}'"}, quick(), "the child");
   EXPECT_EQ(test::error_of([&] { child.exchange("1\n", "input 1"); }),
             "the child exited with status 0 on input 1 before it answered (it printed "
             "\"{\"a\":1}\" without a newline) (nothing on stderr)");
 }
 
 TEST(CheckStreamProcess, AChildThatStopsReadingIsTrouble) {
-  StreamProcess child({"sh", "-c", "exec 0<&-; sleep 0.2"}, quick(), "the child");
+  process::StreamProcess child({"sh", "-c", "exec 0<&-; sleep 0.2"}, quick(), "the child");
   const std::string big(4u << 20, 'x');
   const std::string message = test::error_of([&] { child.exchange(big, "input 1"); });
   EXPECT_TRUE(stream_has(message,
@@ -226,20 +229,21 @@ TEST(CheckStreamProcess, AChildThatStopsReadingIsTrouble) {
 }
 
 TEST(CheckStreamProcess, AnOverlongLineKillsTheChild) {
-  StreamOptions options = quick();
+  process::StreamOptions options = quick();
   options.max_line = 100;
-  StreamProcess child({"sh", "-c", "read -r x; while :; do printf 'xxxxxxxxxx'; done"}, options,
-                      "the child");
+  process::StreamProcess child({"sh", "-c", "read -r x; while :; do printf 'xxxxxxxxxx'; done"},
+                               options, "the child");
   EXPECT_TRUE(
       stream_has(test::error_of([&] { child.exchange("1\n", "input 1"); }),
                  "the child printed more than 100 bytes on standard output without a newline"));
 }
 
 TEST(CheckStreamProcess, AFloodOnStderrNeitherBlocksNorReachesTheMessageBeyondItsStart) {
-  StreamProcess child({"sh", "-c",
-                       "echo 'first words' >&2; while read -r x; do head -c 300000 /dev/zero | tr "
-                       "'\\0' e >&2; echo ok; done; exit 1"},
-                      quick(), "the child");
+  process::StreamProcess child(
+      {"sh", "-c",
+       "echo 'first words' >&2; while read -r x; do head -c 300000 /dev/zero | tr "
+       "'\\0' e >&2; echo ok; done; exit 1"},
+      quick(), "the child");
   for (int i = 1; i <= 4; ++i)
     EXPECT_EQ(child.exchange("x\n", "input " + std::to_string(i)), "ok");
   EXPECT_EQ(child.first_error_line(), "first words");
@@ -248,9 +252,9 @@ TEST(CheckStreamProcess, AFloodOnStderrNeitherBlocksNorReachesTheMessageBeyondIt
 }
 
 TEST(CheckStreamProcess, ACommandThatCannotRunIsAnError) {
-  EXPECT_TRUE(
-      stream_has(test::error_of([] { StreamProcess child({"/nonexistent/policy"}, quick(), "p"); }),
-                 "cannot run '/nonexistent/policy': No such file or directory"));
+  EXPECT_TRUE(stream_has(
+      test::error_of([] { process::StreamProcess child({"/nonexistent/policy"}, quick(), "p"); }),
+      "cannot run '/nonexistent/policy': No such file or directory"));
 }
 
 // ---- StreamPolicy ------------------------------------------------------------------------------
@@ -375,7 +379,7 @@ TEST(CheckStreamPolicy, ACrashNamesTheFrameAndTheCase) {
           "element 2 (180 deg)) before it answered (nothing on stderr)");
 }
 
-// ---- CommandScorer --stream
+// ---- eq::CommandScorer --stream
 // ----------------------------------------------------------------------
 
 TEST(CheckStreamScorer, OneLinePerOrbitFromOneProcess) {
@@ -385,25 +389,25 @@ TEST(CheckStreamScorer, OneLinePerOrbitFromOneProcess) {
   fs::remove(starts);
   const std::string loop = test::source_dir() + "/examples/closedloop";
   // Reads the orbit's 4 frames, answers the sum of each (the first orbit as {"scores": ...}).
-  ScorerCommand command{{"/usr/bin/python3", "-c",
-                         "import json, sys\n"
-                         "sys.path.insert(0, sys.argv[1])\n"
-                         "import eqstream\n"
-                         "open(sys.argv[2], 'a').write('start\\n')\n"
-                         "r = eqstream.FrameReader(sys.stdin.buffer)\n"
-                         "n = 0\n"
-                         "while True:\n"
-                         "    f = [r.read() for _ in range(4)]\n"
-                         "    if f[0] is None: break\n"
-                         "    s = [int(x.image.astype('int64').sum()) for x in f]\n"
-                         "    n += 1\n"
-                         "    print(json.dumps({'scores': s} if n == 1 else s), flush=True)\n",
-                         loop, starts},
-                        5.0,
-                        false,
-                        io::Format::pam,
-                        true};
-  CommandScorer scorer(command);
+  eq::ScorerCommand command{{"/usr/bin/python3", "-c",
+                             "import json, sys\n"
+                             "sys.path.insert(0, sys.argv[1])\n"
+                             "import eqstream\n"
+                             "open(sys.argv[2], 'a').write('start\\n')\n"
+                             "r = eqstream.FrameReader(sys.stdin.buffer)\n"
+                             "n = 0\n"
+                             "while True:\n"
+                             "    f = [r.read() for _ in range(4)]\n"
+                             "    if f[0] is None: break\n"
+                             "    s = [int(x.image.astype('int64').sum()) for x in f]\n"
+                             "    n += 1\n"
+                             "    print(json.dumps({'scores': s} if n == 1 else s), flush=True)\n",
+                             loop, starts},
+                            5.0,
+                            false,
+                            io::Format::pam,
+                            true};
+  eq::CommandScorer scorer(command);
   const OrbitSpec spec = test::make_spec("C4");
   for (int seed = 1; seed <= 3; ++seed) {
     const Orbit orbit(stream_image(seed, 1), spec);
@@ -420,8 +424,8 @@ TEST(CheckStreamScorer, OneLinePerOrbitFromOneProcess) {
 }
 
 TEST(CheckStreamScorer, TroubleNamesTheOrbitAndItsFrames) {
-  ScorerCommand command{{"sh", "-c", "sleep 30"}, 0.3, false, io::Format::png, true};
-  CommandScorer scorer(command);
+  eq::ScorerCommand command{{"sh", "-c", "sleep 30"}, 0.3, false, io::Format::png, true};
+  eq::CommandScorer scorer(command);
   const Orbit orbit(stream_image(1), test::make_spec("C4"));
   EXPECT_TRUE(stream_has(test::error_of([&] { scorer.score(orbit); }),
                          "the scorer 'sh' timed out after 0.3 s on orbit 1 (frames 1 to 4)"));
