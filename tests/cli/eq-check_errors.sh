@@ -75,7 +75,7 @@ trouble rlbench-needs-calibration "the rlbench preset needs the pixel-to-world c
 rt1_action='{"world_vector": [0.1, 0, 0], "rotation_delta": [0, 0, 0], "gripper_closedness_action": [1]}'
 trouble approximate-world "the calibration is approximate (RT-1's camera is a perspective view" \
   eq-check policy -g C8 --raw --preset rt1 "$scene" -- sh -c "cat >/dev/null; echo '$rt1_action'"
-trouble map-file "/m: a map given as a file ('m.png') cannot be audited" \
+trouble map-file "/m ('m.png'): cannot open" \
   eq-check policy --raw -f /m=map "$scene" -- sh -c 'cat >/dev/null; echo "{\"m\": \"m.png\"}"'
 trouble no-such-policy "'$tmp/nonexistent'" eq-check policy -s "$schema" "$scene" -- "$tmp/nonexistent"
 trouble policy-crash "scene-a.png' as given; its stderr says: model weights missing" \

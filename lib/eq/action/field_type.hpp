@@ -17,6 +17,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "eq/action/attributes.hpp"
@@ -33,8 +34,12 @@ namespace eq::action {
 // show their frames' content, not the fill a warp put where the source did not reach; maps
 // are compared there only (map_coverage in map_field.hpp).
 struct Comparison {
-  bool exact = true;
-  const cv::Mat* coverage = nullptr;  // CV_8U
+  Comparison(bool exact_ = true, const cv::Mat* coverage_ = nullptr, std::string map_root_ = {})
+      : exact(exact_), coverage(coverage_), map_root(std::move(map_root_)) {}
+
+  bool exact;
+  const cv::Mat* coverage;  // CV_8U, or none
+  std::string map_root;     // the folder of relative map file paths; empty: the current folder
 };
 
 // One distance between two values of a field: `part` is empty for types measured by one

@@ -57,9 +57,11 @@ struct FrameMap {
   std::optional<cv::Size> destination_size;  // W x H of the destination frame
   const cv::Mat* heightmap = nullptr;        // of the destination frame, 1 channel
   std::string map_folder;                    // where turned map files go; empty = beside them
-  // False in the audits, which never write files: a map field given as a file path is then an
-  // eq::Error instead of being read, turned and written beside it.
+  // False in the audits, which never write files: a map field given as a file path is then read
+  // and turned, and its value becomes the turned map inline (nested arrays), which is what the
+  // audits compare; no file is written.
   bool map_files = true;
+  std::string map_root;  // the folder of relative map file paths; empty: the current folder
 
   // The world part; throws eq::Error "WHERE: a TYPE needs the pixel-to-world calibration ..."
   // when there is none.

@@ -117,6 +117,30 @@ Json write_planes(const Planes& planes) {
   return out;
 }
 
+// The map in the image file `path` (relative to `root` when that is given), one CV_64F plane
+// per channel, laid out hw for one channel and hwc for more.
+Planes file_planes(const std::string& path, const std::string& root, const std::string& where) {
+  const std::filesystem::path file(path);
+  const std::string resolved =
+      root.empty() || file.is_absolute() ? path : (std::filesystem::path(root) / file).string();
+  io::Frame frame;
+  try {
+    frame = io::read_image_file(resolved);
+  } catch (const Error& e) {
+    throw Error(where + " (" + quote(path) + "): " + e.what());
+  }
+  Planes planes;
+  planes.layout = frame.image.channels() == 1 ? Layout::hw : Layout::hwc;
+  std::vector<cv::Mat> channels;
+  cv::split(frame.image, channels);
+  for (const cv::Mat& channel : channels) {
+    cv::Mat plane;
+    channel.convertTo(plane, CV_64F);
+    planes.channels.push_back(plane);
+  }
+  return planes;
+}
+
 // The largest amount by which `found` leaves the range of `expected` over each pixel's
 // (2 slack + 1)^2 neighbourhood (with slack 0: the largest |found - expected|), over the pixels
 // `coverage` marks (all when it is empty), neighbours included only when marked. One-sided:
@@ -186,14 +210,10 @@ class MapType : public FieldType {
     if (!map.destination_size || !map.source_size) {
       throw Error(where + ": a map needs the sizes of both frames (a transform record)");
     }
-    if (value.is_string()) {
-      if (!map.map_files) {
-        throw Error(where + ": a map given as a file (" + quote(value.get<std::string>()) +
-                    ") cannot be audited; eq-check compares maps given inline (nested arrays)");
-      }
+    if (value.is_string() && map.map_files)
       return apply_file(value.get<std::string>(), map, where);
-    }
-    Planes planes = read_planes(value, m_layout, where);
+    Planes planes = value.is_string() ? file_planes(value.get<std::string>(), map.map_root, where)
+                                      : read_planes(value, m_layout, where);
     check_size(planes.channels[0].size(), *map.source_size, where);
     for (auto& plane : planes.channels) {
       plane = warp_plane(plane, map.pixels, *map.destination_size, m_interpolation, m_fill);
@@ -221,11 +241,13 @@ class MapType : public FieldType {
   // unit.hpp's map distance of `a` (found) from `b` (expected).
   std::vector<Measure> measure(const Json& a, const Json& b, const std::string& where,
                                const Comparison& how) const override {
-    if (a.is_string() || b.is_string()) {
-      return {{"", Unit::map, a == b ? 0.0 : 1.0}};
-    }
-    const Planes found = read_planes(a, m_layout, where);
-    const Planes expected = read_planes(b, m_layout, where);
+    // A map file is read (eq-check compares the maps, not their paths).
+    const auto planes = [&](const Json& v) {
+      return v.is_string() ? file_planes(v.get<std::string>(), how.map_root, where)
+                           : read_planes(v, m_layout, where);
+    };
+    const Planes found = planes(a);
+    const Planes expected = planes(b);
     if (found.channels.size() != expected.channels.size() ||
         found.channels[0].size() != expected.channels[0].size()) {
       throw Error(where + ": the two maps differ in shape");

@@ -22,7 +22,10 @@
 // distance(): the largest absolute difference of two nested maps of one shape; for paths,
 // 0 when equal, else 1 (the files are not read). measure() is the audits' distance (unit.hpp):
 // relative to the expected map's range, with a pixel of slack on interpolated orbits, over
-// the pixels a Comparison's coverage marks.
+// the pixels a Comparison's coverage marks; a map given as a path is read for it (relative
+// paths against Comparison::map_root). With FrameMap::map_files false (the audits), apply()
+// reads and turns a map file into an inline map (relative paths against FrameMap::map_root)
+// and writes nothing, so the audits compare map files as they compare inline maps.
 
 #include <opencv2/core.hpp>
 

@@ -20,6 +20,13 @@ std::string tolerance_text(const FieldStatistics& f) {
 
 }  // namespace
 
+std::string shown_value(const std::string& dumped) {
+  if (dumped.size() <= kShownValueChars)
+    return dumped;
+  return dumped.substr(0, kShownValueChars) + "... (" + std::to_string(dumped.size()) +
+         " characters; --json has it whole)";
+}
+
 void Table::print(std::ostream& out) const {
   std::vector<std::size_t> width;
   for (const auto& r : m_rows) {
@@ -89,9 +96,10 @@ long print_fields(const std::vector<FieldStatistics>& fields, const Group& group
     const nlohmann::ordered_json& detail = f.worst_detail();
     out << "worst " << f.label() << ": " << f.worst()->image << ", element "
         << describe_element(group, f.worst()->element) << ": expected "
-        << field_value(detail.value("expected", nlohmann::ordered_json()), f.path()).dump()
+        << shown_value(field_value(detail.value("expected", nlohmann::ordered_json()), f.path()))
         << ", found "
-        << field_value(detail.value("found", nlohmann::ordered_json()), f.path()).dump() << "\n";
+        << shown_value(field_value(detail.value("found", nlohmann::ordered_json()), f.path()))
+        << "\n";
   }
   return distances;
 }

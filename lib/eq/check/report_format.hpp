@@ -19,6 +19,16 @@ nlohmann::json number_json(double value);
 // "1 image", "3 images".
 std::string plural(long n, const std::string& word);
 
+// A value as the text reports show it: its JSON, cut after kShownValueChars characters with
+// "... (N characters; --json has it whole)", so that a map (thousands of numbers) does not
+// swamp the report.
+inline constexpr std::size_t kShownValueChars = 160;
+std::string shown_value(const std::string& dumped);
+template <typename Json>
+std::string shown_value(const Json& value) {
+  return shown_value(value.dump());
+}
+
 // A table whose columns are as wide as their widest cell, separated by two spaces.
 class Table {
  public:

@@ -1,5 +1,6 @@
 #include "eq/check/runs_audit.hpp"
 
+#include <filesystem>
 #include <map>
 #include <optional>
 
@@ -95,6 +96,14 @@ class RecordChecker {
     }
   }
 
+  // The folder relative paths of the log are taken against (resolve_record_path): --root, else
+  // the log's folder; empty for the current folder.
+  std::string record_folder() const {
+    if (!m_options.root.empty())
+      return m_options.root;
+    return m_log == "-" ? std::string() : std::filesystem::path(m_log).parent_path().string();
+  }
+
   FieldStatistics& field(const action::FieldDistance& d) {
     auto [it, added] = m_index.try_emplace(d.label(), m_fields.size());
     if (added)
@@ -109,12 +118,14 @@ class RecordChecker {
     try {
       action::FrameMap map = action::frame_map_for(transform, false, m_schema.calibration());
       map.map_files = false;
+      map.map_root = record_folder();
       expected = m_schema.apply(canonical, map);
     } catch (const Error& e) {
       throw Unreadable{std::string("its \"canonical_action\": ") + e.what()};
     }
     try {
-      distances = m_schema.compare(executed, expected, action::Comparison{transform.exact});
+      distances = m_schema.compare(executed, expected,
+                                   action::Comparison{transform.exact, nullptr, record_folder()});
     } catch (const Error& e) {
       throw Unreadable{std::string("its \"executed_action\": ") + e.what()};
     }

@@ -55,12 +55,12 @@ void print_report(const RunsAudit& audit, std::ostream& out) {
       if (p.check == "unreadable") {
         out << "unreadable: " << p.message << "\n";
       } else if (p.check == "action") {
-        out << "action " << p.what << ": executed " << p.found.dump() << ", but the canonical "
-            << "action mapped back is " << p.expected.dump() << " (distance "
-            << format_number(p.distance) << ")\n";
+        out << "action " << p.what << ": executed " << shown_value(p.found)
+            << ", but the canonical action mapped back is " << shown_value(p.expected)
+            << " (distance " << format_number(p.distance) << ")\n";
       } else {
-        out << "transform " << p.what << ": recorded " << p.found.dump()
-            << ", but re-canonicalizing gives " << p.expected.dump() << "\n";
+        out << "transform " << p.what << ": recorded " << shown_value(p.found)
+            << ", but re-canonicalizing gives " << shown_value(p.expected) << "\n";
       }
     }
   }
