@@ -6,7 +6,7 @@
 #include "eq/action/uncanon.hpp"
 #include "eq/app/run_tool.hpp"
 #include "eq/app/shared_options.hpp"
-#include "eq/batch/uncanon_records.hpp"
+#include "eq/app/uncanon_records.hpp"
 #include "eq/error.hpp"
 
 namespace eq::app {
@@ -38,7 +38,7 @@ int uncanon_main(int argc, char** argv) {
              "\n\nWith no ACTION, or when ACTION is -, read standard input.\n"
              "See eq-uncanon(1) and eq(7).");
 
-  batch::UncanonRecordOptions records;
+  UncanonRecordOptions records;
   std::string records_path;
   CLI::Option* records_option = add_records_option(
       app, records_path,
@@ -51,7 +51,7 @@ int uncanon_main(int argc, char** argv) {
     records.records =
         take_records_option(records_option, records_path, app, "ACTION", options.input);
     if (records.records)
-      return batch::uncanon_records(options, records);
+      return uncanon_records(options, records);
     if (options.transform.empty())
       throw UsageError("--transform is required (or --records: records carry their own)");
     eq::action::uncanon(options);

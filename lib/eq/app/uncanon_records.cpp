@@ -1,4 +1,4 @@
-#include "eq/batch/uncanon_records.hpp"
+#include "eq/app/uncanon_records.hpp"
 
 #include "eq/action/calibration.hpp"
 #include "eq/action/schema.hpp"
@@ -6,7 +6,7 @@
 #include "eq/error.hpp"
 #include "eq/record.hpp"
 
-namespace eq::batch {
+namespace eq::app {
 
 int uncanon_records(const action::UncanonOptions& options, const UncanonRecordOptions& records,
                     std::FILE* out) {
@@ -20,11 +20,11 @@ int uncanon_records(const action::UncanonOptions& options, const UncanonRecordOp
   if (schema.empty())
     throw UsageError("no fields to map: give -s SCHEMA or -f POINTER=TYPE");
 
-  RecordRun run;
+  batch::RecordRun run;
   run.input = options.input;
   run.keep_going = records.keep_going;
   run.progress = false;  // a replay stream is fast; its consumer shows progress if anyone does
-  return run_records(
+  return batch::run_records(
       run,
       [&](action::Json& record, int) {
         if (!record.contains("eq"))
@@ -41,4 +41,4 @@ int uncanon_records(const action::UncanonOptions& options, const UncanonRecordOp
       out);
 }
 
-}  // namespace eq::batch
+}  // namespace eq::app

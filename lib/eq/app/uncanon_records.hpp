@@ -13,7 +13,7 @@
 
 #include "eq/action/uncanon.hpp"
 
-namespace eq::batch {
+namespace eq::app {
 
 struct UncanonRecordOptions {
   bool records = false;     // --records
@@ -25,4 +25,4 @@ struct UncanonRecordOptions {
 int uncanon_records(const action::UncanonOptions& options, const UncanonRecordOptions& records,
                     std::FILE* out = stdout);
 
-}  // namespace eq::batch
+}  // namespace eq::app
