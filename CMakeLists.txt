@@ -58,7 +58,7 @@ endif()
 set(EQ_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/eq-tools")
 
 file(GLOB_RECURSE EQ_LIB_SOURCES CONFIGURE_DEPENDS lib/eq/*.cpp)
-list(FILTER EQ_LIB_SOURCES EXCLUDE REGEX "/(plugin|dataset|serve|app)/")
+list(FILTER EQ_LIB_SOURCES EXCLUDE REGEX "^${CMAKE_SOURCE_DIR}/lib/eq/(plugin|dataset|serve|app)/")
 add_library(eqlib STATIC ${EQ_LIB_SOURCES})
 target_include_directories(eqlib PUBLIC lib)
 target_compile_definitions(eqlib PRIVATE
@@ -96,6 +96,9 @@ if(EQ_UNITY)
       endif()
     endforeach()
   endforeach()
+  # The command scorer (eq-check's, which runs child processes through process/) is an object of
+  # its own, so that the other tools' scorer batch does not pull process/ in.
+  set_source_files_properties(lib/eq/score/command_scorer.cpp PROPERTIES UNITY_GROUP "score_command")
   set_target_properties(eqlib PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 endif()
 

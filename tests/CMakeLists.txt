@@ -7,7 +7,8 @@ include(GoogleTest)
 file(GLOB EQ_UNIT_SOURCES CONFIGURE_DEPENDS unit/*_test.cpp)
 add_executable(eq_unit_tests ${EQ_UNIT_SOURCES} unit/test_support.cpp)
 # imgcodecs and imgproc are linked into the tests only: imgcodecs as an independent oracle for
-# our own codecs, imgproc for the oracles that resize or draw (and for eqlib's contact sheets).
+# our own codecs, imgproc for the oracles that resize or draw (eqlib reaches imgproc only
+# through the eq_imgproc.so plug-in).
 target_link_libraries(eq_unit_tests PRIVATE eqapp eqlib eq_dataset eq_warnings GTest::gtest_main
                       opencv_imgproc opencv_imgcodecs)
 target_include_directories(eq_unit_tests PRIVATE unit)

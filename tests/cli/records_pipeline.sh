@@ -89,6 +89,13 @@ for tool in eq-canon eq-score eq-uncanon; do
     "$(head -n 1 "$tmp/err")"
 done
 
+# -s's old spelling in eq-canon, --action-schema, is still read, and is still a record option.
+"$EQ_BIN/eq-canon" --action-schema '{"fields":[]}' "$tmp/in/records.jsonl" >"$tmp/out" 2>"$tmp/err"
+check "--action-schema without --records: status" "2" "$?"
+check "--action-schema without --records: stdout" "" "$(cat "$tmp/out")"
+check "--action-schema without --records: message" \
+  "eq-canon: --action-schema needs --records (it applies to record streams)" "$(head -n 1 "$tmp/err")"
+
 # eq-uncanon --records refuses -t and records without "eq".
 echo '{"action":{"pick":[1,2]}}' | "$EQ_BIN/eq-uncanon" --records -f /action/pick=pixel_point \
   >"$tmp/out" 2>"$tmp/err"

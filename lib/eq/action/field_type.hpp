@@ -34,7 +34,8 @@ namespace eq::action {
 // show their frames' content, not the fill a warp put where the source did not reach; maps
 // are compared there only (map_coverage in map_field.hpp).
 struct Comparison {
-  Comparison(bool exact_ = true, const cv::Mat* coverage_ = nullptr, std::string map_root_ = {})
+  explicit Comparison(bool exact_ = true, const cv::Mat* coverage_ = nullptr,
+                      std::string map_root_ = {})
       : exact(exact_), coverage(coverage_), map_root(std::move(map_root_)) {}
 
   bool exact;

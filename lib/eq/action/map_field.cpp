@@ -214,6 +214,15 @@ class MapType : public FieldType {
       return apply_file(value.get<std::string>(), map, where);
     Planes planes = value.is_string() ? file_planes(value.get<std::string>(), map.map_root, where)
                                       : read_planes(value, m_layout, where);
+    if (value.is_string() && m_layout != Layout::automatic) {
+      // Inline, the map is laid out as the field says (measure() reads it back so).
+      if (m_layout == Layout::hw && planes.channels.size() != 1) {
+        throw Error(where + " (" + quote(value.get<std::string>()) + ") has " +
+                    std::to_string(planes.channels.size()) +
+                    " channels, but the field's layout hw has one");
+      }
+      planes.layout = m_layout;
+    }
     check_size(planes.channels[0].size(), *map.source_size, where);
     for (auto& plane : planes.channels) {
       plane = warp_plane(plane, map.pixels, *map.destination_size, m_interpolation, m_fill);

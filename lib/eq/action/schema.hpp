@@ -120,7 +120,7 @@ class Schema {
   // one expected (a map's distance is relative to b's range). Throws eq::Error like apply(),
   // naming "the first action" or "the second action".
   std::vector<FieldDistance> compare(const Json& a, const Json& b,
-                                     const Comparison& how = {}) const;
+                                     const Comparison& how = Comparison()) const;
 
   // The schema as from_json() reads it, every attribute written out.
   Json to_json() const;

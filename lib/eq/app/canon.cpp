@@ -336,7 +336,7 @@ int canon_main(int argc, char** argv) {
   add_batch_options(app, options.batch);
   add_record_output_options(app, options.batch);
   // The old spelling of -s, kept for scripts (eq(7), "Options that mean one thing").
-  app.add_option("--action-schema", options.batch.schema)->group("");
+  app.add_option("--action-schema", options.batch.schema)->group("")->excludes("--schema");
   app.add_option("-t,--transform", options.transform_out,
                  "write the transform records (JSON Lines) here")
       ->type_name("FILE");
@@ -351,7 +351,7 @@ int canon_main(int argc, char** argv) {
       ->excludes("--scores");
   app.add_option("IMAGE", options.input,
                  "input image or frame stream, or with --records the record file (- for stdin)")
-      ->type_name("IMAGE");
+      ->type_name("");
   return run_tool(app, argc, argv, [&] {
     if (options.scoring.list)
       return (ScorerOptions::print_list(), 0);

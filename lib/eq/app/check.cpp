@@ -50,7 +50,7 @@ void check_sheet_path(const std::string& path) {
 // The command line of eq-check (eq-check(1)): its four checks, their options, and running the
 // chosen one.
 //
-//   eq-check canon  [common] [inputs] [--image-tolerance LEVELS] [--sheet FILE.png]
+//   eq-check canon  [common] [inputs] [--image-tolerance T] [--sheet FILE.png]
 //   eq-check policy [common] [inputs] [schema] [--raw] [tolerances] [--timeout S]
 //                   [--policy-format png|pnm|pam] [--instruction TEXT] [--no-cache] [--stream]
 //                   [--sheet FILE.png] -- COMMAND [ARG...]
@@ -187,7 +187,7 @@ void CommandLine::add_to(CLI::App& app) {
         ->type_name("POINTER")
         ->capture_default_str();
     sub->add_option("IMAGE", m_images, "input images or frame streams (- for stdin)")
-        ->type_name("IMAGE");
+        ->type_name("");
   }
   for (CLI::App* sub : {m_canon, m_policy}) {
     sub->add_option("--sheet", m_sheet, "also draw a contact sheet into FILE.png")
@@ -261,7 +261,7 @@ void CommandLine::add_to(CLI::App& app) {
                      "the command prints activations a_j; scores are s_i = a_{i^-1}");
   m_runs->add_option("LOG", m_log, "the run log, JSON Lines (- for stdin)")
       ->capture_default_str()
-      ->type_name("LOG");
+      ->type_name("");
 }
 
 InputSet CommandLine::inputs() const {
@@ -335,7 +335,7 @@ int CommandLine::run() {
 }
 
 int CommandLine::run_canon(const OrbitSpec& spec, Scorer& scorer, const io::Limits& limits) {
-  check_tolerance(m_image_tolerance, "--tolerance");
+  check_tolerance(m_image_tolerance, "--image-tolerance");
   check_sheet_path(m_sheet);
   const CanonAuditOptions options{spec, m_scoring.tie_tolerance, m_image_tolerance, limits};
   ContactSheet sheet("eq-check canon, " + spec.group.name() +
@@ -392,7 +392,7 @@ int CommandLine::run_policy(const OrbitSpec& spec, Scorer& scorer, const io::Lim
 int CommandLine::run_scorer(const OrbitSpec& spec, const io::Limits& limits) {
   ScorerAuditOptions options{spec, std::nullopt, limits};
   if (m_score_tolerance_option->count() > 0) {
-    check_tolerance(m_score_tolerance, "--tolerance");
+    check_tolerance(m_score_tolerance, "--score-tolerance");
     options.tolerance = m_score_tolerance;
   }
   std::unique_ptr<Scorer> scorer;

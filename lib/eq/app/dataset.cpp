@@ -36,7 +36,7 @@ void add_dataset_options(CLI::App& app, dataset::DatasetOptions& o,
   app.add_option("-j,--jobs", o.jobs, "worker threads for the steps of a file (0 = one per core)")
       ->capture_default_str()
       ->type_name("N");
-  app.add_option("FILE", o.inputs, inputs_help)->required()->type_name("FILE");
+  app.add_option("FILE", o.inputs, inputs_help)->required()->type_name("");
 }
 
 }  // namespace

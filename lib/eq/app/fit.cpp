@@ -56,7 +56,7 @@ int fit_main(int argc, char** argv) {
       ->required();
   CLI::Option* input =
       app.add_option("INPUT", options.inputs.images, "a folder or a frame stream (- for stdin)")
-          ->type_name("INPUT");
+          ->type_name("");
   app.add_option("--records", options.inputs.records,
                  "read image paths from this record stream (JSON Lines; - for stdin)")
       ->type_name("FILE")

@@ -87,7 +87,7 @@ int orbit_main(int argc, char** argv) {
       ->excludes("--index");
   add_overwrite_option(app, options.overwrite);
   app.add_option("IMAGE", options.input, "input image or frame stream (- for stdin)")
-      ->type_name("IMAGE");
+      ->type_name("");
   return run_tool(app, argc, argv, [&] { return run_orbit(options); });
 }
 

@@ -125,7 +125,7 @@ int score_main(int argc, char** argv) {
   add_batch_options(app, options.batch);
   app.add_option("IMAGE", options.input,
                  "input image or frame stream, or with --records the record file (- for stdin)")
-      ->type_name("IMAGE");
+      ->type_name("");
   return run_tool(app, argc, argv, [&] {
     if (options.scoring.list)
       return (ScorerOptions::print_list(), 0);

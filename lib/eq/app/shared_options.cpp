@@ -7,9 +7,9 @@ namespace eq::app {
 namespace {
 
 // The record-only options, by the name CLI11 counts them under.
-const std::vector<std::string> kRecordOnly = {"--image-field", "--root",      "--keep-going",
-                                              "--out-dir",     "--overwrite", "--resume",
-                                              "--fsync",       "--schema",    "--field"};
+const std::vector<std::string> kRecordOnly = {
+    "--image-field", "--root",  "--keep-going", "--out-dir", "--overwrite",
+    "--resume",      "--fsync", "--schema",     "--field",   "--action-schema"};
 
 }  // namespace
 

@@ -10,7 +10,8 @@
 //                    with the stream as the positional input (add_records_option); eq-check
 //                    and eq-fit take FILE only
 //   -O, --out-dir    a folder the tool writes files into; an existing file there is replaced
-//                    only with --overwrite (add_overwrite_option)
+//                    only with --overwrite (add_overwrite_option); eq-orbit, which used to
+//                    replace silently, still replaces without it but says so once
 //   --max-pixels N   refuse frames of more pixels (add_max_pixels_option)
 
 #include <CLI/CLI.hpp>

@@ -28,7 +28,7 @@ int uncanon_main(int argc, char** argv) {
   add_world_options(app, options.world);
   app.add_option("ACTION", options.input,
                  "a JSON action file, or JSON Lines of actions; - or nothing = standard input")
-      ->type_name("ACTION");
+      ->type_name("");
 
   std::string types;
   for (const auto& type : action::field_types()) {

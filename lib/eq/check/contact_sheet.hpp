@@ -13,8 +13,9 @@
 // A legend line heads the sheet. Thumbnails are made when a row is added, so memory grows with
 // the number of rows, not with the images' size; rows beyond kMaxRows are counted and said in
 // the legend but not drawn. Any image the library reads is shown as 8-bit RGB (display_image).
-// Drawing uses imgproc only (cv::line, cv::circle, cv::putText); the file is written by the
-// library's PNG encoder through an AtomicFile, whole or not at all.
+// Drawing and thumbnails go through the imgproc plug-in (eq/imgproc.hpp: draw_text,
+// draw_circle, draw_arrow, draw_rectangle, resize); the file is written by the library's PNG
+// encoder through an AtomicFile, whole or not at all.
 
 #include <opencv2/core.hpp>
 #include <string>

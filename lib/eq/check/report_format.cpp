@@ -23,7 +23,10 @@ std::string tolerance_text(const FieldStatistics& f) {
 std::string shown_value(const std::string& dumped) {
   if (dumped.size() <= kShownValueChars)
     return dumped;
-  return dumped.substr(0, kShownValueChars) + "... (" + std::to_string(dumped.size()) +
+  std::size_t cut = kShownValueChars;
+  while (cut > 0 && (static_cast<unsigned char>(dumped[cut]) & 0xC0) == 0x80)
+    --cut;  // not inside a UTF-8 character
+  return dumped.substr(0, cut) + "... (" + std::to_string(dumped.size()) +
          " characters; --json has it whole)";
 }
 

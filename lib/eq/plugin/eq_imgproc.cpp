@@ -1,5 +1,6 @@
 // eq_imgproc.so: OpenCV's imgproc behind the C interface of imgproc_abi.hpp, loaded by the tools
-// only when they turn by an angle off the grid or pre-process images for an ONNX network.
+// only when they turn by an angle off the grid, pre-process images for an ONNX network or draw
+// eq-check's contact sheets.
 #include <cstdio>
 #include <exception>
 #include <opencv2/imgproc.hpp>

@@ -11,10 +11,6 @@
 
 namespace eq {
 
-using process::kMaxAnswerBytes;
-using process::program_name;
-using process::stderr_says;
-
 CommandScorer::CommandScorer(ScorerCommand command) : m_command(std::move(command)) {
   process::check_command(m_command.argv, m_command.format, m_command.timeout_seconds, "scorer");
 }
@@ -29,13 +25,13 @@ void CommandScorer::finish() {
 }
 
 std::string CommandScorer::ask(std::string stream, int frames, std::string& said) {
-  const std::string who = "the scorer " + quote(program_name(m_command.argv));
+  const std::string who = "the scorer " + quote(process::program_name(m_command.argv));
   ++m_runs;
   if (m_command.stream) {
     if (!m_process) {
       process::StreamOptions options;
       options.timeout_seconds = m_command.timeout_seconds;
-      options.max_line = kMaxAnswerBytes;
+      options.max_line = process::kMaxAnswerBytes;
       m_process = std::make_unique<process::StreamProcess>(m_command.argv, options, who);
       ++m_starts;
     }
@@ -43,16 +39,16 @@ std::string CommandScorer::ask(std::string stream, int frames, std::string& said
     const std::string line = m_process->exchange(
         stream, "orbit " + std::to_string(m_process->exchanges() + 1) + " (frames " +
                     std::to_string(first) + " to " + std::to_string(first + frames - 1) + ")");
-    said = stderr_says(m_process->first_error_line());
+    said = process::stderr_says(m_process->first_error_line());
     return line;
   }
   process::ProcessOptions options;
   options.timeout_seconds = m_command.timeout_seconds;
-  options.max_output = kMaxAnswerBytes;
+  options.max_output = process::kMaxAnswerBytes;
   options.input = std::move(stream);
   ++m_starts;
   const process::ProcessResult result = process::run_process(m_command.argv, options);
-  said = stderr_says(result.first_error_line());
+  said = process::stderr_says(result.first_error_line());
   if (!result.succeeded())
     throw Error(who + " " + result.describe(options) + said);
   return result.output;
@@ -72,7 +68,7 @@ std::vector<double> CommandScorer::score(const Orbit& orbit) {
   }
   std::string said;
   const std::string output = ask(std::move(stream), orbit.size(), said);
-  const std::string who = "the scorer " + quote(program_name(m_command.argv));
+  const std::string who = "the scorer " + quote(process::program_name(m_command.argv));
   check_json_limits(output, who + " printed output that");
   nlohmann::json parsed = nlohmann::json::parse(output, nullptr, false);
   if (parsed.is_object() && parsed.contains("scores"))
