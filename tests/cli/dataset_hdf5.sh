@@ -56,6 +56,41 @@ check "resume: kept" 2000 "$(date -r "$tmp/out/plain.hdf5" +%Y)"
 "$tool" "${args[@]}" -O "$tmp/out" "$tmp/in/plain.hdf5" 2>/dev/null
 check "existing output: status" 2 $?
 
+# --check: canonicalizing again gives the files under -O (exit 0, one line each, nothing left
+# behind); a changed pixel or action value is found and named (exit 1); a file that was never
+# canonicalized is trouble (exit 2).
+"$tool" "${args[@]}" --check -O "$tmp/out" "$tmp/in/plain.hdf5" "$tmp/in/packed.hdf5" \
+  >"$tmp/stdout" 2>"$tmp/err"
+check "check: status" 0 $?
+check "check: stderr" "" "$(cat "$tmp/err")"
+check "check: same" "'$tmp/out/plain.hdf5': the same as canonicalizing '$tmp/in/plain.hdf5' again" \
+  "$(head -n 1 "$tmp/stdout")"
+check "check: lines" 2 "$(grep -c "the same as canonicalizing" "$tmp/stdout")"
+check "check: nothing left" "" "$(ls -A "$tmp/out" | grep '^\.eq-check' || true)"
+"$py" -c '
+import sys, h5py
+with h5py.File(sys.argv[1], "r+") as f:
+    d = f["data/demo_1/obs/agentview_rgb"]
+    d[2, 0, 0, 0] = d[2, 0, 0, 0] ^ 1
+with h5py.File(sys.argv[2], "r+") as f:
+    f["data/demo_0/actions"][1, 0] += 0.5' "$tmp/out/plain.hdf5" "$tmp/out/packed.hdf5"
+"$tool" "${args[@]}" --check -O "$tmp/out" "$tmp/in/plain.hdf5" "$tmp/in/packed.hdf5" \
+  >"$tmp/stdout" 2>"$tmp/err"
+check "check pixel: status" 1 $?
+check "check pixel" "'$tmp/out/plain.hdf5': differs from canonicalizing '$tmp/in/plain.hdf5' again: 'data/demo_1/obs/agentview_rgb' row 2 differs" \
+  "$(sed -n 1p "$tmp/stdout")"
+check "check action" "'$tmp/out/packed.hdf5': differs from canonicalizing '$tmp/in/packed.hdf5' again: 'data/demo_0/actions' row 1 differs" \
+  "$(sed -n 2p "$tmp/stdout")"
+mkdir "$tmp/never"
+"$tool" "${args[@]}" --check -O "$tmp/never" "$tmp/in/plain.hdf5" >"$tmp/stdout" 2>"$tmp/err"
+check "check never: status" 2 $?
+check "check never: stdout" "" "$(cat "$tmp/stdout")"
+check "check never: message" \
+  "eq-dataset: '$tmp/never/plain.hdf5' is missing: '$tmp/in/plain.hdf5' was not canonicalized into '$tmp/never'" \
+  "$(cat "$tmp/err")"
+"$tool" "${args[@]}" --check --overwrite -O "$tmp/out" "$tmp/in/plain.hdf5" >/dev/null 2>&1
+check "check with --overwrite: status" 2 $?
+
 # Bad files: exit 2, one line naming the file and the place, no output file.
 bad() {  # NAME FILE TEXT [ARGS...]
   local name=$1 file=$2 text=$3

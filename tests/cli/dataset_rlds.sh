@@ -62,6 +62,27 @@ for s in "${shards[@]}"; do
   cmp -s "$tmp/out/$s" "$tmp/turned/$s" || { echo "FAIL turned copy: $s differs"; fail=1; }
 done
 
+# --check: canonicalizing again gives the shards and records under -O (exit 0, nothing left
+# behind); a changed action value or record line is found and named (exit 1).
+"$tool" "${args[@]}" --check -O "$tmp/out" "${in[@]}" >"$tmp/stdout" 2>"$tmp/err"
+check "check: status" 0 $?
+check "check: stderr" "" "$(cat "$tmp/err")"
+check "check: same" 2 "$(grep -c "the same as canonicalizing" "$tmp/stdout")"
+check "check: nothing left" "" "$(ls -A "$tmp/out" | grep '^\.eq-check' || true)"
+cp -r "$tmp/out" "$tmp/tampered"
+"$py" "$here/rlds_fixture.py" tamper "$tmp/py" "$tmp/tampered/${shards[0]}" 1 steps/action 9
+sed -i '2s/"element":[0-9]/"element":9/' "$tmp/tampered/${shards[1]}.eq.jsonl"
+"$tool" "${args[@]}" --check -O "$tmp/tampered" "${in[@]}" >"$tmp/stdout" 2>"$tmp/err"
+check "check tampered: status" 1 $?
+case "$(sed -n 1p "$tmp/stdout")" in
+  "'$tmp/tampered/${shards[0]}': differs from canonicalizing '${in[0]}' again: record 1 feature 'steps/action' value 9: recorded "*", canonicalizing again gives "*) ;;
+  *) echo "FAIL check tampered action: $(sed -n 1p "$tmp/stdout")"; fail=1 ;;
+esac
+case "$(sed -n 2p "$tmp/stdout")" in
+  "'$tmp/tampered/${shards[1]}': differs from canonicalizing '${in[1]}' again: '${shards[1]}.eq.jsonl' line 2: recorded "*) ;;
+  *) echo "FAIL check tampered record: $(sed -n 2p "$tmp/stdout")"; fail=1 ;;
+esac
+
 # Outputs exist: refused without --overwrite or --resume, nothing changed.
 "$tool" "${args[@]}" -O "$tmp/out" "${in[@]}" 2>"$tmp/err"
 check "existing output: status" 2 $?

@@ -113,7 +113,8 @@ if command -v parallel >/dev/null; then
   cmp -s "$tmp/canon.jsonl" "$tmp/par.jsonl" || { echo "FAIL parallel output differs from serial"; fail=1; }
   diff -r "$tmp/o" "$tmp/par" >/dev/null || { echo "FAIL parallel images differ from serial"; fail=1; }
 else
-  echo "SKIP parallel part: GNU parallel is not installed (Debian package parallel)"
+  echo "SKIP: the GNU parallel part needs GNU parallel (Debian package parallel)" >&2
+  [ "$fail" -eq 0 ] && exit 77  # a part that cannot run is a skip, not a pass
 fi
 
 exit $fail

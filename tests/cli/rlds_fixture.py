@@ -13,6 +13,9 @@ schema files (lib/eq/dataset/proto), whose field numbers are tensorflow's.
                                         canonical actions, one per step) for eq-uncanon
   rlds_fixture.py roundtrip DIR BACK    the actions eq-uncanon mapped back (BACK) equal the
                                         original ones within 1e-9
+  rlds_fixture.py tamper PYDIR SHARD R K I
+                                        adds 0.5 to value I of float feature K of record R of
+                                        SHARD, framed again with correct CRCs (for --check)
 """
 import io
 import json
@@ -233,6 +236,17 @@ def roundtrip(pydir, src, back):
     return 0
 
 
+def tamper(pydir, shard, record, key, index):
+    sys.path.insert(0, pydir)
+    from tensorflow.core.example import example_pb2 as pb
+    records = read_shard(shard)
+    ex = pb.Example()
+    ex.ParseFromString(records[record])
+    ex.features.feature[key].float_list.value[index] += 0.5
+    records[record] = ex.SerializeToString(deterministic=True)
+    write_shard(shard, records)
+
+
 if __name__ == "__main__":
     command = sys.argv[1]
     if command == "make":
@@ -241,5 +255,7 @@ if __name__ == "__main__":
         sys.exit(check(sys.argv[2], sys.argv[3], sys.argv[4]))
     elif command == "roundtrip":
         sys.exit(roundtrip(sys.argv[2], sys.argv[3], sys.argv[4]))
+    elif command == "tamper":
+        tamper(sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5], int(sys.argv[6]))
     else:
         sys.exit(f"rlds_fixture.py: unknown command {command!r}")

@@ -33,6 +33,9 @@ void add_dataset_options(CLI::App& app, dataset::DatasetOptions& o,
   add_overwrite_option(app, o.overwrite);
   app.add_flag("--fsync", o.fsync, "flush each output file to disk before renaming it into place");
   app.add_flag("--keep-going", o.keep_going, "report a bad file, carry on, exit 2 at the end");
+  app.add_flag("--check", o.check,
+               "write nothing: canonicalize each file again and compare it with the files under "
+               "-O DIR (exit 1 when one differs)");
   app.add_option("-j,--jobs", o.jobs, "worker threads for the steps of a file (0 = one per core)")
       ->capture_default_str()
       ->type_name("N");

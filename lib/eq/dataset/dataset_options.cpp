@@ -17,6 +17,9 @@ void DatasetOptions::validate() const {
         throw UsageError("--image " + quote(images[i]) + " is given twice");
     }
   }
+  if (check && (resume || overwrite || fsync))
+    throw UsageError(
+        "--check writes nothing under -O DIR: not with --resume, --overwrite or --fsync");
   if (resume && overwrite)
     throw UsageError("--resume keeps finished outputs and --overwrite replaces them: pick one");
 }

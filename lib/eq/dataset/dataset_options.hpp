@@ -11,6 +11,8 @@
 //       --overwrite       replace existing outputs
 //       --fsync           flush each output to disk before renaming it into place
 //       --keep-going      report a bad file, leave it out, carry on, exit 2 at the end
+//       --check           write nothing: canonicalize each file again and compare the result
+//                         with the files a run left under -O DIR (file_run.hpp)
 //   -j, --jobs N          worker threads for the steps of a file (0 = one per core)
 // and the orbit and scorer options of eq(7).
 
@@ -32,6 +34,7 @@ struct DatasetOptions {
   bool overwrite = false;
   bool fsync = false;
   bool keep_going = false;
+  bool check = false;  // --check: canonicalize again and compare with DIR's files (file_run.hpp)
   int jobs = 1;
   std::vector<std::string> inputs;
 

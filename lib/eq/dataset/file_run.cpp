@@ -1,5 +1,10 @@
 #include "eq/dataset/file_run.hpp"
 
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <set>
 
@@ -8,6 +13,8 @@
 #include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/exit_status.hpp"
+#include "eq/io/line_reader.hpp"
+#include "eq/json_limits.hpp"
 
 namespace eq::dataset {
 
@@ -59,6 +66,97 @@ int run_files(const DatasetOptions& options, const FileWork& work) {
   return status;
 }
 
+namespace {
+
+// A fresh folder DIR/.eq-check-XXXXXX, removed with what is in it when this goes.
+class TemporaryFolder {
+ public:
+  explicit TemporaryFolder(const std::string& parent) {
+    std::string pattern = (std::filesystem::path(parent) / ".eq-check-XXXXXX").string();
+    if (!mkdtemp(pattern.data()))
+      throw Error("cannot make a temporary folder in " + quote(parent) + ": " +
+                  std::strerror(errno));
+    m_path = pattern;
+  }
+  ~TemporaryFolder() {
+    std::error_code ec;
+    std::filesystem::remove_all(m_path, ec);
+  }
+  TemporaryFolder(const TemporaryFolder&) = delete;
+  TemporaryFolder& operator=(const TemporaryFolder&) = delete;
+  const std::string& path() const { return m_path; }
+
+ private:
+  std::string m_path;
+};
+
+// The first line where two record files differ, or nothing.
+std::optional<std::string> compare_records(const std::string& fresh, const std::string& existing) {
+  io::LineReader a(fresh, false);
+  io::LineReader b(existing, false);
+  std::string la, lb;
+  for (;;) {
+    const bool more_a = a.next(la, kMaxJsonBytes);
+    const bool more_b = b.next(lb, kMaxJsonBytes);
+    const std::string where = quote(std::filesystem::path(existing).filename().string()) +
+                              " line " + std::to_string(b.line_number() + (more_b ? 0 : 1));
+    if (!more_a && !more_b)
+      return std::nullopt;
+    if (!more_b)
+      return where + " is missing: " + la;
+    if (!more_a)
+      return where + " is one line too many: " + lb;
+    if (la != lb)
+      return where + ": recorded " + lb + ", canonicalizing again gives " + la;
+  }
+}
+
+}  // namespace
+
+int check_files(const DatasetOptions& options, const FileWork& work, const FileCompare& compare) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(options.out_dir, ec))
+    throw Error("the output folder " + quote(options.out_dir) + " is not an existing folder");
+  batch::Progress progress(true, std::nullopt);
+  int status = kExitSuccess;
+  for (const auto& input : options.inputs) {
+    const std::string output = (fs::path(options.out_dir) / fs::path(input).filename()).string();
+    const std::string records = records_path(output);
+    try {
+      for (const auto& path : {output, records}) {
+        if (!fs::is_regular_file(path, ec))
+          throw Error(quote(path) + " is missing: " + quote(input) +
+                      " was not canonicalized into " + quote(options.out_dir));
+      }
+      const TemporaryFolder folder(options.out_dir);
+      const std::string fresh = (fs::path(folder.path()) / fs::path(input).filename()).string();
+      work(input, fresh, records_path(fresh), progress);
+      std::optional<std::string> difference = compare_records(records_path(fresh), records);
+      if (!difference)
+        difference = compare(fresh, output);
+      if (difference) {
+        std::printf("%s: differs from canonicalizing %s again: %s\n", quote(output).c_str(),
+                    quote(input).c_str(), difference->c_str());
+        status = std::max(status, static_cast<int>(kExitViolation));
+      } else {
+        std::printf("%s: the same as canonicalizing %s again\n", quote(output).c_str(),
+                    quote(input).c_str());
+      }
+      std::fflush(stdout);
+    } catch (const UsageError&) {
+      throw;
+    } catch (const Error& e) {
+      if (!options.keep_going)
+        throw;
+      warn(e.what());
+      status = kExitTrouble;
+    }
+  }
+  progress.finish();
+  return status;
+}
+
 int run_format(const DatasetOptions& options, const FormatRun& format,
                const std::function<FileWork(const StepCanonicalizer&, int threads)>& make_work) {
   options.validate();
@@ -66,6 +164,8 @@ int run_format(const DatasetOptions& options, const FormatRun& format,
   const StepCanonicalizer canonicalizer(options, threads);
   action::Json description = describe_run(options, format.format, canonicalizer.schema().to_json());
   description["changed"] = format.changed;
+  if (options.check)
+    return check_files(options, make_work(canonicalizer, threads), format.compare);
   const int status = run_files(options, make_work(canonicalizer, threads));
   copy_metadata(options, format.metadata, description);
   return status;

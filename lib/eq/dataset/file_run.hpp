@@ -14,6 +14,7 @@
 // Progress: the steps done, on stderr when it is a terminal (batch/progress.hpp).
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,18 +33,35 @@ using FileWork = std::function<void(const std::string& input, const std::string&
 // when two inputs have one file name (their outputs would collide).
 int run_files(const DatasetOptions& options, const FileWork& work);
 
-// What a format adds to run_files(): its name and what it changes (for eq-dataset.json), and the
-// metadata files copied from beside the inputs (metadata.hpp).
+// The first difference between two data files of a format (`fresh`, just canonicalized, and
+// `existing`, found under -O DIR), named by its place ("record 3 feature 'steps/action' value
+// 12: ..."), or nothing when they hold the same.
+using FileCompare = std::function<std::optional<std::string>(const std::string& fresh,
+                                                             const std::string& existing)>;
+
+// --check (eq-dataset(1), "Checking a canonical dataset"): for each input FILE, DIR/NAME and
+// DIR/NAME.eq.jsonl must exist; FILE is canonicalized again, by `work`, into a temporary folder
+// in DIR (removed afterwards), and the fresh records are compared line by line with
+// NAME.eq.jsonl, then the fresh file with NAME by `compare`. One line per file on stdout:
+// "'DIR/NAME': the same as canonicalizing 'FILE' again", or "'DIR/NAME': differs from
+// canonicalizing 'FILE' again: DIFFERENCE". Returns kExitSuccess when every file is the same,
+// kExitViolation when one differs, kExitTrouble when one could not be checked (said on stderr;
+// without keep_going the first such file throws).
+int check_files(const DatasetOptions& options, const FileWork& work, const FileCompare& compare);
+
+// What a format adds to run_files(): its name and what it changes (for eq-dataset.json), the
+// metadata files copied from beside the inputs (metadata.hpp), and how its files compare.
 struct FormatRun {
   std::string format;
   std::string changed;
   std::vector<std::string> metadata;
+  FileCompare compare;
 };
 
 // A whole run of one format: validates the options, makes the step canonicalizer for the
 // worker threads, runs the work make_work() gives over the files, then writes the metadata (after
 // the files, so that a run that fails leaves nothing it did not finish). Returns the exit
-// status as run_files() does.
+// status as run_files() does. With options.check, check_files() instead, and no metadata.
 int run_format(const DatasetOptions& options, const FormatRun& format,
                const std::function<FileWork(const StepCanonicalizer&, int threads)>& make_work);
 

@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -612,6 +613,139 @@ class Hdf5File {
   std::string m_input;
 };
 
+herr_t hdf5_list_datasets(hid_t, const char* name, const H5O_info_t* info, void* data) {
+  if (info->type == H5O_TYPE_DATASET)
+    static_cast<std::vector<std::string>*>(data)->push_back(name);
+  return 0;
+}
+
+std::vector<std::string> hdf5_datasets(hid_t file, const std::string& path) {
+  std::vector<std::string> names;
+  hdf5_check(
+      H5Ovisit2(file, H5_INDEX_NAME, H5_ITER_INC, hdf5_list_datasets, &names, H5O_INFO_BASIC),
+      "cannot list the datasets of " + quote(path));
+  return names;
+}
+
+// The first difference between two datasets of variable-length strings (eq_transforms), or
+// nothing.
+std::optional<std::string> hdf5_compare_strings(hid_t a, hid_t b, hid_t file_type, std::size_t n,
+                                                const std::string& name) {
+  Hdf5Id memory(H5Tcopy(H5T_C_S1), H5Tclose);
+  hdf5_check(H5Tset_size(memory.get(), H5T_VARIABLE), "cannot read " + name);
+  hdf5_check(H5Tset_cset(memory.get(), H5Tget_cset(file_type)), "cannot read " + name);
+  std::vector<char*> va(n, nullptr), vb(n, nullptr);
+  Hdf5Id space(H5Dget_space(a), H5Sclose);
+  const bool read = H5Dread(a, memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, va.data()) >= 0 &&
+                    H5Dread(b, memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, vb.data()) >= 0;
+  std::optional<std::string> difference;
+  for (std::size_t i = 0; read && i < n && !difference; ++i) {
+    const std::string sa = va[i] ? va[i] : "", sb = vb[i] ? vb[i] : "";
+    if (sa != sb) {
+      difference = name + "[" + std::to_string(i) + "]: recorded " + sb +
+                   ", canonicalizing again gives " + sa;
+    }
+  }
+  H5Dvlen_reclaim(memory.get(), space.get(), H5P_DEFAULT, va.data());
+  H5Dvlen_reclaim(memory.get(), space.get(), H5P_DEFAULT, vb.data());
+  if (!read)
+    throw Error("cannot read " + name);
+  return difference;
+}
+
+// The first difference between two datasets of one path, or nothing: shape, type, then the
+// values row by row (rows of the first dimension, in blocks of at most 8 MiB), bit for bit.
+std::optional<std::string> hdf5_compare_dataset(hid_t fa, hid_t fb, const std::string& path) {
+  const std::string name = quote(path);
+  Hdf5Id a(H5Dopen2(fa, path.c_str(), H5P_DEFAULT), H5Dclose);
+  Hdf5Id b(H5Dopen2(fb, path.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!a.valid() || !b.valid())
+    throw Error("cannot open the dataset " + name);
+  const auto dims = hdf5_dims(a.get());
+  if (hdf5_dims(b.get()) != dims) {
+    return name + " is " + hdf5_shape_text(hdf5_dims(b.get())) + ", canonicalizing again gives " +
+           hdf5_shape_text(dims);
+  }
+  Hdf5Id ta(H5Dget_type(a.get()), H5Tclose);
+  Hdf5Id tb(H5Dget_type(b.get()), H5Tclose);
+  if (H5Tequal(ta.get(), tb.get()) <= 0)
+    return name + " has another type";
+  std::size_t n = 1;
+  for (const hsize_t d : dims)
+    n *= static_cast<std::size_t>(d);
+  if (n == 0)
+    return std::nullopt;
+  if (H5Tis_variable_str(ta.get()) > 0)
+    return hdf5_compare_strings(a.get(), b.get(), ta.get(), n, name);
+  if (H5Tdetect_class(ta.get(), H5T_VLEN) > 0)
+    throw Error("cannot compare " + name + ": it holds variable-length values");
+  const std::size_t value_bytes = H5Tget_size(ta.get());
+  if (dims.empty()) {
+    std::string va(value_bytes, '\0'), vb(value_bytes, '\0');
+    if (H5Dread(a.get(), ta.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, va.data()) < 0 ||
+        H5Dread(b.get(), ta.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, vb.data()) < 0)
+      throw Error("cannot read " + name);
+    return va == vb ? std::nullopt : std::optional<std::string>(name + " holds another value");
+  }
+  const std::size_t row_bytes = value_bytes * (n / static_cast<std::size_t>(dims[0]));
+  const hsize_t block =
+      std::max<hsize_t>(1, (std::size_t(8) << 20) / std::max<std::size_t>(1, row_bytes));
+  std::string va, vb;
+  Hdf5Id space_a(H5Dget_space(a.get()), H5Sclose);
+  Hdf5Id space_b(H5Dget_space(b.get()), H5Sclose);
+  for (hsize_t row = 0; row < dims[0]; row += block) {
+    std::vector<hsize_t> start(dims.size(), 0), count = dims;
+    start[0] = row;
+    count[0] = std::min(block, dims[0] - row);
+    const std::size_t bytes = row_bytes * static_cast<std::size_t>(count[0]);
+    va.resize(bytes);
+    vb.resize(bytes);
+    Hdf5Id memory(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
+                  H5Sclose);
+    for (hid_t space : {space_a.get(), space_b.get()})
+      hdf5_check(
+          H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+          "cannot read " + name);
+    if (H5Dread(a.get(), ta.get(), memory.get(), space_a.get(), H5P_DEFAULT, va.data()) < 0 ||
+        H5Dread(b.get(), ta.get(), memory.get(), space_b.get(), H5P_DEFAULT, vb.data()) < 0)
+      throw Error("cannot read " + name);
+    if (va != vb) {
+      hsize_t r = 0;
+      while (std::memcmp(va.data() + r * row_bytes, vb.data() + r * row_bytes, row_bytes) == 0)
+        ++r;
+      return name + " row " + std::to_string(row + r) + " differs";
+    }
+  }
+  return std::nullopt;
+}
+
+// The first difference between two files' datasets (every dataset of either, by path; the
+// attributes, copied from the input, are not compared), or nothing.
+std::optional<std::string> hdf5_compare_files(const std::string& fresh,
+                                              const std::string& existing) {
+  Hdf5Id a(H5Fopen(fresh.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  Hdf5Id b(H5Fopen(existing.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!a.valid())
+    throw Error("cannot open the fresh file for " + quote(existing));
+  if (!b.valid())
+    return "it is not an HDF5 file (cut short or not HDF5)";
+  const std::vector<std::string> names = hdf5_datasets(a.get(), fresh);
+  const std::vector<std::string> theirs = hdf5_datasets(b.get(), existing);
+  for (const auto& name : names) {
+    if (std::find(theirs.begin(), theirs.end(), name) == theirs.end())
+      return "the dataset " + quote(name) + " is missing";
+  }
+  for (const auto& name : theirs) {
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      return "the dataset " + quote(name) + " is not one canonicalizing again writes";
+  }
+  for (const auto& name : names) {
+    if (auto difference = hdf5_compare_dataset(a.get(), b.get(), name))
+      return difference;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 int run_hdf5(const DatasetOptions& options) {
@@ -620,7 +754,8 @@ int run_hdf5(const DatasetOptions& options) {
                          "each demo's listed image datasets, canonical, and the float datasets "
                          "the action schema names, in the canonical frame; eq_transforms added "
                          "to each demo; nothing else",
-                         {}};
+                         {},
+                         hdf5_compare_files};
   return run_format(options, format, [&](const StepCanonicalizer& canonicalizer, int threads) {
     auto file = std::make_shared<Hdf5File>(options, canonicalizer, threads);
     return FileWork(

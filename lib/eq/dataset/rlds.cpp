@@ -3,6 +3,7 @@
 #include <google/protobuf/io/coded_stream.h>
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
+#include <cstring>
 #include <map>
 #include <memory>
 #include <optional>
@@ -231,13 +232,99 @@ class RldsShard {
   int m_threads;
 };
 
+// A feature's values as text for messages: one bytes value is its size, numbers as they are.
+std::string rlds_feature_value(const tensorflow::Feature& f, int i) {
+  if (f.has_bytes_list())
+    return std::to_string(f.bytes_list().value(i).size()) + " bytes";
+  if (f.has_float_list())
+    return std::to_string(f.float_list().value(i));
+  return std::to_string(f.int64_list().value(i));
+}
+
+int rlds_feature_size(const tensorflow::Feature& f) {
+  return f.has_bytes_list()   ? f.bytes_list().value_size()
+         : f.has_float_list() ? f.float_list().value_size()
+                              : f.int64_list().value_size();
+}
+
+bool rlds_same_value(const tensorflow::Feature& a, const tensorflow::Feature& b, int i) {
+  if (a.has_bytes_list())
+    return a.bytes_list().value(i) == b.bytes_list().value(i);
+  if (a.has_float_list()) {
+    const float x = a.float_list().value(i), y = b.float_list().value(i);
+    return std::memcmp(&x, &y, sizeof x) == 0;  // bit for bit: -0.0 and NaN included
+  }
+  return a.int64_list().value(i) == b.int64_list().value(i);
+}
+
+// The first difference between two episodes (tf.train.Example) of one record, or nothing.
+std::optional<std::string> rlds_compare_examples(const std::string& fresh,
+                                                 const std::string& existing,
+                                                 const std::string& where) {
+  tensorflow::Example a, b;
+  if (!b.ParseFromString(existing))
+    return where + " is not a tf.train.Example";
+  if (!a.ParseFromString(fresh))
+    throw Error(where + ": the fresh episode does not parse");
+  const auto& fa = a.features().feature();
+  const auto& fb = b.features().feature();
+  for (const auto& [key, value] :
+       std::map<std::string, tensorflow::Feature>(fa.begin(), fa.end())) {
+    const auto other = fb.find(key);
+    const std::string at = where + " feature " + quote(key);
+    if (other == fb.end())
+      return at + " is missing";
+    const tensorflow::Feature& existing_value = other->second;
+    if (value.kind_case() != existing_value.kind_case())
+      return at + " holds another kind of list";
+    const int n = rlds_feature_size(value);
+    if (rlds_feature_size(existing_value) != n) {
+      return at + " holds " + std::to_string(rlds_feature_size(existing_value)) +
+             " values, canonicalizing again gives " + std::to_string(n);
+    }
+    for (int i = 0; i < n; ++i) {
+      if (!rlds_same_value(value, existing_value, i)) {
+        return at + " value " + std::to_string(i) + ": recorded " +
+               rlds_feature_value(existing_value, i) + ", canonicalizing again gives " +
+               rlds_feature_value(value, i) + (value.has_bytes_list() ? " (other bytes)" : "");
+      }
+    }
+  }
+  for (const auto& [key, value] : fb) {
+    if (fa.find(key) == fa.end())
+      return where + " feature " + quote(key) + " is not one canonicalizing again writes";
+  }
+  return where + " holds the same features, serialized otherwise";
+}
+
+// The first difference between two shards, record by record, or nothing.
+std::optional<std::string> rlds_compare_shards(const std::string& fresh,
+                                               const std::string& existing) {
+  TfRecordReader a(fresh);
+  TfRecordReader b(existing);
+  for (long record = 0;; ++record) {
+    const std::optional<std::string> ra = a.next();
+    const std::optional<std::string> rb = b.next();
+    const std::string where = "record " + std::to_string(record);
+    if (!ra && !rb)
+      return std::nullopt;
+    if (!rb)
+      return where + " is missing (the shard ends early)";
+    if (!ra)
+      return where + " is one record too many";
+    if (*ra != *rb)
+      return rlds_compare_examples(*ra, *rb, where);
+  }
+}
+
 }  // namespace
 
 int run_rlds(const DatasetOptions& options) {
   const FormatRun format{"rlds",
                          "the images of the listed features, canonical and PNG-encoded; the float "
                          "features the action schema names, in the canonical frame; nothing else",
-                         {"dataset_info.json", "features.json"}};
+                         {"dataset_info.json", "features.json"},
+                         rlds_compare_shards};
   return run_format(options, format, [&](const StepCanonicalizer& canonicalizer, int threads) {
     auto shard = std::make_shared<RldsShard>(options, canonicalizer, threads);
     return FileWork(
