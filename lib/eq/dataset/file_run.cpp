@@ -22,6 +22,25 @@ std::string records_path(const std::string& output) {
   return output + ".eq.jsonl";
 }
 
+namespace {
+
+// Runs the work on one file. A bad file (eq::Error) ends the run, or with keep_going is said on
+// stderr and makes `status` kExitTrouble; a usage error always ends it.
+void one_file(const DatasetOptions& options, int& status, const std::function<void()>& work) {
+  try {
+    work();
+  } catch (const UsageError&) {
+    throw;
+  } catch (const Error& e) {
+    if (!options.keep_going)
+      throw;
+    warn(e.what());
+    status = kExitTrouble;
+  }
+}
+
+}  // namespace
+
 int run_files(const DatasetOptions& options, const FileWork& work) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -51,16 +70,7 @@ int run_files(const DatasetOptions& options, const FileWork& work) {
                       " exists already; not overwriting it (--overwrite replaces it)");
       }
     }
-    try {
-      work(input, output, records, progress);
-    } catch (const UsageError&) {
-      throw;
-    } catch (const Error& e) {
-      if (!options.keep_going)
-        throw;
-      warn(e.what());
-      status = kExitTrouble;
-    }
+    one_file(options, status, [&] { work(input, output, records, progress); });
   }
   progress.finish();
   return status;
@@ -123,7 +133,7 @@ int check_files(const DatasetOptions& options, const FileWork& work, const FileC
   for (const auto& input : options.inputs) {
     const std::string output = (fs::path(options.out_dir) / fs::path(input).filename()).string();
     const std::string records = records_path(output);
-    try {
+    one_file(options, status, [&] {
       for (const auto& path : {output, records}) {
         if (!fs::is_regular_file(path, ec))
           throw Error(quote(path) + " is missing: " + quote(input) +
@@ -144,14 +154,7 @@ int check_files(const DatasetOptions& options, const FileWork& work, const FileC
                     quote(input).c_str());
       }
       std::fflush(stdout);
-    } catch (const UsageError&) {
-      throw;
-    } catch (const Error& e) {
-      if (!options.keep_going)
-        throw;
-      warn(e.what());
-      status = kExitTrouble;
-    }
+    });
   }
   progress.finish();
   return status;
