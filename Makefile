@@ -31,8 +31,14 @@ setup:
 setup-test:
 	scripts/setup-deps --test
 
+# Configured on every make, not only when there is no cache: a library installed after the
+# first configure (make demo, then make check, which installs the test packages) is found then,
+# because CMake searches again for every result its cache holds as NOTFOUND. When nothing
+# changed this costs a fraction of a second, and only its errors are shown.
 configure:
-	@test -f $(BUILD)/CMakeCache.txt || cmake -S . -B $(BUILD) -DCMAKE_INSTALL_PREFIX=$(PREFIX) $(CMAKE_FLAGS)
+	@if [ -f $(BUILD)/CMakeCache.txt ]; then \
+	  cmake -S . -B $(BUILD) -DCMAKE_INSTALL_PREFIX=$(PREFIX) $(CMAKE_FLAGS) >/dev/null; \
+	else cmake -S . -B $(BUILD) -DCMAKE_INSTALL_PREFIX=$(PREFIX) $(CMAKE_FLAGS); fi
 
 check: setup-test
 	$(MAKE) all
