@@ -19,6 +19,10 @@ FUZZ_SECONDS ?= 30
 # fails its test); `make sanitize` fails when any report was written, even by a test that
 # tolerated the status.
 SANITIZER_LOGS = $(CURDIR)/build-asan/sanitizer
+# The sanitizer build has no TorchScript plug-in (libtorch is not instrumented; CMakeLists.txt), so
+# the tests that need it are not run there, rather than counted as skipped: every such test has
+# "Torch" or "torch" in its CTest name (TorchScriptScorerTest.*, cli.eq-score_torchscript, ...).
+SANITIZE_EXCLUDE = [Tt]orch
 
 .PHONY: all setup setup-test configure tools check demo demo-full install bench format sanitize fuzz clean
 
@@ -40,9 +44,11 @@ configure:
 	  cmake -S . -B $(BUILD) -DCMAKE_INSTALL_PREFIX=$(PREFIX) $(CMAKE_FLAGS) >/dev/null; \
 	else cmake -S . -B $(BUILD) -DCMAKE_INSTALL_PREFIX=$(PREFIX) $(CMAKE_FLAGS); fi
 
+# scripts/run-tests runs CTest and ends with "tests: N run, P passed, F failed, S skipped"; with
+# CI=true a skipped test fails it unless tests/allowed-skips.txt lists it with its reason.
 check: setup-test
 	$(MAKE) all
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	scripts/run-tests $(BUILD) -j $(JOBS)
 
 tools: configure
 	cmake --build $(BUILD) --target tools -j $(JOBS)
@@ -70,10 +76,9 @@ sanitize: setup-test
 	$(MAKE) all BUILD=build-asan CMAKE_FLAGS="-DEQ_SANITIZE=ON -DEQ_WERROR=ON -DEQ_BUILD_BENCH=OFF \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO='-O2 -g1 -DNDEBUG'"
 	rm -rf $(SANITIZER_LOGS) && mkdir -p $(SANITIZER_LOGS)
-	cd build-asan && \
-	  ASAN_OPTIONS=detect_leaks=1:exitcode=86:log_path=$(SANITIZER_LOGS)/asan \
+	ASAN_OPTIONS=detect_leaks=1:exitcode=86:log_path=$(SANITIZER_LOGS)/asan \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:exitcode=87:log_path=$(SANITIZER_LOGS)/ubsan \
-	  ctest --output-on-failure -j $(JOBS) -L 'unit|cli'
+	  scripts/run-tests build-asan -j $(JOBS) -L 'unit|cli' -E '$(SANITIZE_EXCLUDE)'
 	@if [ -n "$$(ls -A $(SANITIZER_LOGS))" ]; then \
 	  echo "sanitize: sanitizer reports in $(SANITIZER_LOGS):" >&2; \
 	  head -n 30 $(SANITIZER_LOGS)/* >&2; exit 1; fi

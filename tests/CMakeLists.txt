@@ -69,3 +69,13 @@ foreach(script ${EQ_EXAMPLE_SCRIPTS})
   add_test(NAME example.${name} COMMAND bash ${script})
   set_tests_properties(example.${name} PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS example TIMEOUT 600)
 endforeach()
+
+# The dependency check: every Python module and program the tests, examples and benchmarks use
+# comes from a package scripts/setup-deps installs (tests/deps/check_test_deps.py), and the check
+# fails when one does not.
+add_test(NAME deps.check_test_deps COMMAND /usr/bin/python3
+         ${CMAKE_SOURCE_DIR}/tests/deps/check_test_deps.py ${CMAKE_SOURCE_DIR})
+add_test(NAME deps.check_test_deps_catches COMMAND bash
+         ${CMAKE_SOURCE_DIR}/tests/deps/check_test_deps_catches.sh)
+set_tests_properties(deps.check_test_deps deps.check_test_deps_catches
+  PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS deps TIMEOUT 120)

@@ -46,7 +46,7 @@ done
 
 if [ ! -f "$build/CMakeCache.txt" ]; then
   generator=()
-  if command -v ninja >/dev/null; then
+  if command -v ninja >/dev/null; then  # deps: optional (else the Makefile generator)
     generator=(-G Ninja)
   fi
   cmake -S "$src" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER="${CXX:-clang++}" \
