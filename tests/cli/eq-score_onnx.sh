@@ -61,16 +61,21 @@ done
 cat "$tmp"/turned*.png | eq-score -m "onnx:$onnx/c4_pooled.onnx:$onnx/c4_pooled.json" >"$tmp/s.jsonl"
 [ "$(wc -l <"$tmp/s.jsonl")" -eq 4 ] || fail "a stream of 4 frames did not give 4 records"
 
-# eq-check: the equivariant network passes (within float round-off), the other is caught (the
-# probe would refuse it at once: eq-score_torchscript.sh; --no-probe lets the audit run).
+# eq-check: the equivariant network passes (within float round-off), the other is caught. The
+# other tools' probe refuses it at once (exit 2); eq-check scorer runs no probe and answers with
+# its report (exit 1), as eq-check canon does with --no-probe.
 eq-check scorer -m "onnx:$onnx/c4_pooled.onnx" --tolerance 1e-4 "$tmp/photo.png" >"$tmp/ok" ||
   fail "eq-check scorer failed the equivariant network: $(cat "$tmp/ok")"
 set +e
-eq-check scorer --no-probe -m "onnx:$onnx/not_equivariant.onnx" --tolerance 1e-4 "$tmp/photo.png" >"$tmp/no"
+eq-score -m "onnx:$onnx/not_equivariant.onnx" "$tmp/photo.png" >"$tmp/probed" 2>"$tmp/probed.err"
+probed_status=$?
+eq-check scorer -m "onnx:$onnx/not_equivariant.onnx" --tolerance 1e-4 "$tmp/photo.png" >"$tmp/no"
 status=$?
 eq-check canon --no-probe -m "onnx:$onnx/not_equivariant.onnx" "$tmp/photo.png" >"$tmp/nocanon"
 canon_status=$?
 set -e
+[ "$probed_status" -eq 2 ] && grep -q "is not equivariant on the probe image" "$tmp/probed.err" ||
+  fail "eq-score: exit $probed_status for the non-equivariant network: $(cat "$tmp/probed.err")"
 [ "$status" -eq 1 ] || fail "eq-check scorer: exit $status for the non-equivariant network"
 grep -q "^verdict: FAIL" "$tmp/no" || fail "eq-check scorer: no FAIL verdict"
 [ "$canon_status" -eq 1 ] || fail "eq-check canon: exit $canon_status for the non-equivariant network"

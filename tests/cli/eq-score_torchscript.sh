@@ -116,15 +116,19 @@ grep -qF "its input_size [48, 32] is not square" "$tmp/err" || fail "c4_pooled, 
 refuse "eq-score: the ONNX model '$ts/c4_reducemean.onnx' is not equivariant on the probe image" \
   eq-score -m "onnx:$ts/c4_reducemean.onnx" "$tmp/photo.png"
 grep -qF "mean over H and W" "$tmp/err" || fail "c4_reducemean: no hint: $(cat "$tmp/err")"
-refuse "is not equivariant on the probe image" \
-  eq-check scorer -m "onnx:$onnx/not_equivariant.onnx" "$tmp/photo.png"
-# ... and with --no-probe the audit runs, and fails the reversed network; OpenCV's ReduceMean
-# gives NaN here, which the scores' own check refuses.
-set +e
-eq-check scorer --no-probe -m "torchscript:$ts/c4_reversed.pt" --tolerance 1e-4 "$tmp/photo.png" >"$tmp/no"
-status=$?
-set -e
-[ "$status" -eq 1 ] || fail "eq-check scorer --no-probe -m c4_reversed.pt: exit $status, wanted 1"
+# eq-check scorer does not probe: finding a network that is not equivariant is the audit's job,
+# so it answers exit 1 with its report where the other tools refuse (with --no-probe the same).
+# OpenCV's ReduceMean gives NaN here, which the scores' own check refuses.
+for flag in "" --no-probe; do
+  set +e
+  eq-check scorer $flag -m "torchscript:$ts/c4_reversed.pt" --tolerance 1e-4 "$tmp/photo.png" \
+    >"$tmp/no" 2>"$tmp/err"
+  status=$?
+  set -e
+  [ "$status" -eq 1 ] || fail "eq-check scorer $flag -m c4_reversed.pt: exit $status, wanted 1 ($(cat "$tmp/err"))"
+  grep -q "^verdict: FAIL" "$tmp/no" || fail "eq-check scorer $flag -m c4_reversed.pt: no FAIL verdict"
+  [ ! -s "$tmp/err" ] || fail "eq-check scorer $flag -m c4_reversed.pt: stderr: $(cat "$tmp/err")"
+done
 refuse "gave a score that is not a finite number" \
   eq-score --no-probe -m "onnx:$ts/c4_reducemean.onnx" "$tmp/photo.png"
 

@@ -409,7 +409,11 @@ int CommandLine::run_scorer(const OrbitSpec& spec, const io::Limits& limits) {
       throw UsageError(
           "--activations, --scorer-format and --stream are for a scorer command: -- COMMAND");
     }
-    scorer = m_scoring.make();
+    // Without the load-time probe: it refuses a network that is not equivariant on its probe
+    // image, which is what this audit exists to find and report (exit 1, with where it breaks).
+    ScorerOptions unprobed = m_scoring;
+    unprobed.no_probe = true;
+    scorer = unprobed.make();
   }
   const ScorerAudit audit = run_scorer_audit(inputs(), options, *scorer);
   if (command)
