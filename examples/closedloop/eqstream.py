@@ -36,7 +36,10 @@ Serving a policy: write one function from an image to a JSON-able action and cal
 The program then reads frames on standard input and, for each, prints one compact JSON line
 and flushes it before it reads on: the stream protocol of `eq-check policy --stream` and of a
 closed loop through `eq-canon | POLICY | eq-uncanon`. numpy scalars and arrays in the action
-are converted to JSON numbers and lists.
+are converted to JSON numbers and lists. An answer that is an object gets the frame echo
+"eq_frame": N, the 1-based number of the frame it answers (eq(7), The stream protocol), so that
+eq-uncanon and eq-check name a policy that prints two lines for one frame, or none for another,
+exactly; they take it out again. serve(act, echo_frame=False) leaves it out.
 
 Writing: encode_pam, encode_pnm, encode_png, encode_pfm turn an array into the bytes of one
 frame; write_frame(stream, image, format) writes one.
@@ -58,8 +61,9 @@ import zlib
 
 import numpy as np
 
-__all__ = ["Frame", "FrameReader", "StreamError", "decode", "encode_pam", "encode_pfm",
-           "encode_png", "encode_pnm", "read_frames", "serve", "write_frame"]
+__all__ = ["FRAME_ECHO", "Frame", "FrameReader", "StreamError", "decode", "encode_pam",
+           "encode_pfm", "encode_png", "encode_pnm", "read_frames", "serve", "with_frame_echo",
+           "write_frame"]
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 FORMATS = ("png", "pnm", "pam", "pfm")
@@ -67,6 +71,7 @@ _WHITESPACE = b" \t\n\r\v\f"
 _MAX_CHUNK = 0x7FFFFFFF  # the PNG specification's limit on a chunk's length
 _MAX_HEADER = 4096       # bytes of a netpbm header (comments included) before we give up
 _TUPLTYPES = {1: "GRAYSCALE", 2: "GRAYSCALE_ALPHA", 3: "RGB", 4: "RGB_ALPHA"}
+FRAME_ECHO = "eq_frame"  # the stream protocol's frame echo
 
 
 class StreamError(Exception):
@@ -596,10 +601,20 @@ def action_line(action):
         raise ValueError(str(e)) from None
 
 
-def serve(act, stdin=None, stdout=None, prog=None, decode=True, frames=False):
+def with_frame_echo(answer, number):
+    """`answer` with the frame echo "eq_frame": number added, when it is an object (a dict) that
+    has none; anything else unchanged."""
+    if isinstance(answer, dict) and FRAME_ECHO not in answer:
+        answer = dict(answer)
+        answer[FRAME_ECHO] = number
+    return answer
+
+
+def serve(act, stdin=None, stdout=None, prog=None, decode=True, frames=False, echo_frame=True):
     """The stream-filter loop: for each frame on `stdin` (default sys.stdin.buffer), calls
     act(image), or act(frame) with frames=True, and writes its answer to `stdout` (default
-    sys.stdout) as one compact JSON line, flushed before the next frame is read.
+    sys.stdout) as one compact JSON line, flushed before the next frame is read; with
+    echo_frame, an object answer carries "eq_frame": the frame's number (with_frame_echo).
 
     decode=False leaves frames undecoded (use with frames=True: frame.data, frame.width, ...).
     Returns the exit status: 0 at a clean end of input; 2 after a bad frame, an answer that is
@@ -612,6 +627,8 @@ def serve(act, stdin=None, stdout=None, prog=None, decode=True, frames=False):
     try:
         for frame in reader:
             answer = act(frame if frames else frame.image)
+            if echo_frame:
+                answer = with_frame_echo(answer, frame.number)
             try:
                 line = action_line(answer)
             except ValueError as e:

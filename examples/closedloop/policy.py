@@ -6,7 +6,7 @@
 Started once, it reads frames on standard input one after another (PNG, P5, P6, P7 PAM, PFM;
 see eqstream.py) and, for each, prints one JSON line and flushes it before reading the next:
 
-    {"pick":[x,y],"angle":radians}
+    {"pick":[x,y],"angle":radians,"eq_frame":N}
 
 the action of ../policy/pick_policy.py (the same deliberately non-equivariant policy: the
 topmost-leftmost pixel of the brightest object, its axis folded into [0, pi/2)), whose code it
@@ -14,16 +14,19 @@ imports. This is the protocol of `eq-check policy --stream` and of the closed lo
 `eq-canon -t FIFO | policy.py | eq-uncanon -t FIFO` (eq(7), CLOSED LOOP). It exits 0 at the
 end of its input, 2 (with a message) for a frame it cannot read. EQ_INSTRUCTION is ignored.
 
---null answers {"pick":[0,0],"angle":0.0} for every frame as soon as the frame's last byte has
-been read, without decoding it: the policy that "answers at once" of the benchmarks, whose
-step time is the cost of the stream itself.
+--null answers {"pick":[0,0],"angle":0.0} (and the echo) for every frame as soon as the
+frame's last byte has been read, without decoding it: the policy that "answers at once" of the
+benchmarks, whose step time is the cost of the stream itself.
 
 --log-starts FILE appends one line to FILE when the policy starts (tests count the starts).
+
+Each answer carries the stream protocol's frame echo, "eq_frame": N (eqstream.py); --no-echo
+leaves it out, as a policy that does not know of it would.
 
 To test what reads its answers, it can misbehave on purpose at frame N (1-based; each option
 may be repeated):
   --extra-line-at N       print the answer to frame N twice (in one write: the lines arrive
-                          together)
+                          together; with the echo, both say frame N)
   --no-line-at N          print nothing for frame N (and carry on with frame N+1)
   --garbage-at N          print a line that is not JSON for frame N
   --crash-at N[:HOW]      after reading frame N, die without answering: HOW is an exit status
@@ -77,6 +80,8 @@ def parse_args(argv):
     parser.add_argument("--null", action="store_true",
                         help="answer a fixed action for each frame without decoding it")
     parser.add_argument("--log-starts", metavar="FILE", help="append a line to FILE at start")
+    parser.add_argument("--no-echo", action="store_true",
+                        help='leave the frame echo ("eq_frame") out of the answers')
     parser.add_argument("--extra-line-at", type=frame_number, action="append", default=[],
                         metavar="N")
     parser.add_argument("--no-line-at", type=frame_number, action="append", default=[],
@@ -103,7 +108,8 @@ def main(argv=None):
         return NULL_ACTION if args.null else pick_policy.act(frame.image)
 
     if not misbehaves:
-        return eqstream.serve(act, prog="policy.py", decode=not args.null, frames=True)
+        return eqstream.serve(act, prog="policy.py", decode=not args.null, frames=True,
+                              echo_frame=not args.no_echo)
 
     out = sys.stdout
     reader = eqstream.FrameReader(sys.stdin.buffer, decode=not args.null)
@@ -124,11 +130,19 @@ def main(argv=None):
             if n in args.garbage_at:
                 out.write("this is not JSON, frame %d\n" % n)
             else:
-                line = eqstream.action_line(act(frame)) + "\n"
+                answer = act(frame)
+                if not args.no_echo:
+                    answer = eqstream.with_frame_echo(answer, n)
+                line = eqstream.action_line(answer) + "\n"
                 out.write(line * 2 if n in args.extra_line_at else line)
             out.flush()
     except eqstream.StreamError as e:
         print("policy.py: %s" % e, file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        print("policy.py: standard output was closed after %d frames" % reader.frames_read,
+              file=sys.stderr)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), out.fileno())  # nothing left to flush
         return 2
     return 0
 

@@ -152,15 +152,23 @@ out_of_step() {
     bad "$name: expected status 2 and '$text'" "$tmp/err"
   fi
 }
-# The extra line is caught when it is read, or, when the next frame left first (a busy machine),
-# at a later line; the driver's 20 steps always end with one action too many.
-out_of_step "two lines for frame 5" "eq-uncanon: standard input line" loop --extra-line-at 5
-grep -qE "eq-uncanon: standard input line ([6-9]|1[0-9]|2[01]): (an action came before frame ([6-9]|1[0-9]|2[01]) left|frame [0-9]+ has no transform record)" "$tmp/err" ||
-  bad "two lines for frame 5: the frame named" "$tmp/err"
+# The policy echoes its frames (eq(7), The stream protocol): the extra line is named exactly.
+# Without the echo, the two lines of one write are caught before the first leaves eq-uncanon.
+# (tests/cli/closed_loop_out_of_step.sh runs these cases 50 times each, under load.)
+out_of_step "two lines for frame 5" \
+  'eq-uncanon: standard input line 6: a second answer for frame 5 ("eq_frame": 5, when frame 6 was due)' \
+  loop --extra-line-at 5
+out_of_step "two lines for frame 5, no echo" \
+  "eq-uncanon: standard input line 6: an action came before frame 6 left eq-canon" \
+  loop --extra-line-at 5 --no-echo
 out_of_step "garbage for frame 7" "eq-uncanon: frame 7: standard input line 7" loop --garbage-at 7
 out_of_step "no line for frame 4 (the driver's timeout)" "step 4" loop --no-line-at 4
-# In a batch a missing line shows at the end.
-out_of_step "batch: no line for frame 3" "eq-uncanon: frame 6 got no action" batch --no-line-at 3
+# In a batch, a missing line is named where it is missing with the echo; without it, at the end.
+out_of_step "batch: no line for frame 3" \
+  "eq-uncanon: standard input line 3: frame 3 got no answer: this line answers frame 4" \
+  batch --no-line-at 3
+out_of_step "batch: no line for frame 3, no echo" "eq-uncanon: frame 6 got no action" \
+  batch --no-line-at 3 --no-echo
 out_of_step "batch: crash at frame 4" "eq-uncanon: frame 4 got no action" batch --crash-at 4
 rm -f "$tmp/rec" && mkfifo "$tmp/rec"
 printf '%s\n' '{"pick":[1,2],"angle":0}' | timeout -k 5 20 eq-uncanon -t "$tmp/rec" -s "$schema" \

@@ -298,7 +298,11 @@ for fmt in ("png", "pam"):
     assert 0 < stats["median_ms"] <= stats["p99_ms"]
     for frame, line in zip(frames, lines):
         one_shot = subprocess.run([pick], input=frame.data, capture_output=True, check=True).stdout
-        assert json.loads(line) == json.loads(one_shot), (fmt, frame.number, line, one_shot)
+        # The persistent policy echoes its frame (eq(7), The stream protocol); the one-shot
+        # policy is the same action without it.
+        answer = json.loads(line)
+        assert answer.pop("eq_frame") == frame.number, (fmt, frame.number, line)
+        assert answer == json.loads(one_shot), (fmt, frame.number, line, one_shot)
         assert frame.image.shape == (96, 96, 3), frame.image.shape
         if fmt == "png":  # an independent decoder agrees
             assert np.array_equal(np.asarray(Image.open(io.BytesIO(frame.data))), frame.image)
@@ -314,7 +318,8 @@ PY
 # 224-pixel frames and the null policy.
 status_of timeout 120 "$python" "$loop/driver.py" --steps 20 --size 224 --format pam --save "$tmp/null" -- "$loop/policy.py" --null
 [ "$status" -eq 0 ] || { cat "$tmp/err"; fail "driver -> policy.py --null: exit $status"; }
-[ "$(sort -u "$tmp/null/actions.jsonl")" = '{"pick":[0,0],"angle":0.0}' ] || fail "--null: $(sort -u "$tmp/null/actions.jsonl")"
+[ "$(cat "$tmp/null/actions.jsonl")" = "$(for n in $(seq 20); do echo "{\"pick\":[0,0],\"angle\":0.0,\"eq_frame\":$n}"; done)" ] ||
+  fail "--null: $(head -n 3 "$tmp/null/actions.jsonl")"
 "$python" -c "import sys; sys.path.insert(0, '$loop'); import eqstream
 f = list(eqstream.FrameReader(open('$tmp/null/frames.pam', 'rb')))
 assert len(f) == 20 and all(x.image.shape == (224, 224, 3) and x.tupltype == 'RGB' for x in f)" || fail "224-pixel PAM frames"

@@ -179,8 +179,38 @@ TEST(ActionTransformStream, AnActionBeforeItsRecordIsAnExtraLine) {
   EXPECT_EQ(error_of([&] { stream.for_action(1, "standard input line 2"); }),
             "standard input line 2: an action came before frame 2 left eq-canon (the transform '" +
                 fifo.path() +
-                "' has no record for it yet): the policy printed more than one line for an "
-                "earlier frame, or answered before reading its frame");
+                "' had no record for it when the action arrived): the policy printed more than "
+                "one line for an earlier frame, or answered before reading its frame");
+}
+
+TEST(ActionTransformStream, AnActionWaitingBeforeItsRecordStaysAnExtraLineWhenTheRecordFollows) {
+  // Two lines in one write: the second is there while the first is mapped, before record 2
+  // exists. The record that then comes (the next frame, sent after the first answer left) does
+  // not hide it.
+  RecordFifo fifo;
+  TransformStream stream(fifo.path(), true);
+  fifo.open_writer();
+  fifo.send(record_with_element(0));
+  EXPECT_EQ(stream.for_action(0, "line 1").element, 0);
+  stream.next_action_waiting(0);
+  fifo.send(record_with_element(1));
+  EXPECT_EQ(error_of([&] { stream.for_action(1, "standard input line 2"); }),
+            "standard input line 2: an action came before frame 2 left eq-canon (the transform '" +
+                fifo.path() +
+                "' had no record for it when the action arrived): the policy printed more than "
+                "one line for an earlier frame, or answered before reading its frame");
+}
+
+TEST(ActionTransformStream, AnActionWaitingAfterItsRecordIsTheNextAnswer) {
+  RecordFifo fifo;
+  TransformStream stream(fifo.path(), true);
+  fifo.open_writer();
+  fifo.send(record_with_element(0) + record_with_element(1));
+  EXPECT_EQ(stream.for_action(0, "line 1").element, 0);
+  stream.next_action_waiting(0);  // record 2 is there: a batch, where frames run ahead
+  EXPECT_EQ(stream.for_action(1, "line 2").element, 1);
+  fifo.close_writer();
+  stream.finish(2);
 }
 
 TEST(ActionTransformStream, StreamsOutOfStepNameTheFrame) {

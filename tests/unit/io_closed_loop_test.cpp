@@ -197,6 +197,30 @@ TEST(IoClosedLoop, EachLineIsReturnedBeforeTheNextIsSent) {
   EXPECT_FALSE(lines.next(line, 100));
 }
 
+TEST(IoClosedLoop, HasLineSaysWhetherAWholeLineIsWaiting) {
+  OpenPipe pipe;
+  LineReader lines(pipe.path());
+  std::string line;
+  EXPECT_FALSE(lines.has_line());
+  pipe.send("  \t\r\n\n{\"a\"");
+  EXPECT_FALSE(lines.has_line()) << "blank lines and half a line are not a line";
+  pipe.send(": 1}\n{\"b\": 2}\n");
+  EXPECT_TRUE(lines.has_line());
+  ASSERT_TRUE(lines.next(line, 100));  // the first blank line
+  ASSERT_TRUE(lines.next(line, 100));
+  ASSERT_TRUE(lines.next(line, 100));
+  EXPECT_EQ(line, "{\"a\": 1}");
+  EXPECT_TRUE(lines.has_line()) << "the second line is buffered";
+  ASSERT_TRUE(lines.next(line, 100));
+  EXPECT_FALSE(lines.has_line());
+  pipe.send("{\"c\": 3}");
+  pipe.close_writer();
+  EXPECT_TRUE(lines.has_line()) << "a last line without its newline is a line";
+  ASSERT_TRUE(lines.next(line, 100));
+  EXPECT_FALSE(lines.has_line()) << "the end is not a line";
+  EXPECT_TRUE(lines.ready()) << "but next() would not wait";
+}
+
 TEST(IoClosedLoop, JsonReadersReturnEachDocumentAsItArrives) {
   {
     OpenPipe pipe;

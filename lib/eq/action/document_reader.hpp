@@ -41,6 +41,9 @@ class DocumentReader {
   const std::string& name() const { return m_name; }
   // True when next() would return without waiting for input (io::LineReader::ready).
   bool ready() { return m_mode == Mode::done || m_lines.ready(); }
+  // True when the input is JSON Lines and its next document's line is already there (buffered or
+  // readable without blocking; io::LineReader::has_line). Never waits.
+  bool line_waiting() { return m_mode == Mode::lines && m_lines.has_line(); }
   // True once the input is known to be JSON Lines (after the first document).
   bool is_lines() const { return m_mode == Mode::lines; }
   // Reads the input as JSON Lines from the start (a first line that is not JSON is then an

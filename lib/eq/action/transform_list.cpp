@@ -57,10 +57,10 @@ const TransformRecord& TransformStream::for_action(std::size_t index, const std:
   if (index != m_read) {
     throw Error("internal: transform record " + std::to_string(index + 1) + " asked out of order");
   }
-  if (m_live_actions && !m_reader.ready()) {
+  if (m_live_actions && (m_next_came_first || !m_reader.ready())) {
     throw Error(where + ": an action came before " + frame + " left eq-canon (" + m_reader.name() +
-                " has no record for it yet): the policy printed more than one "
-                "line for an earlier frame, or answered before reading its frame");
+                " had no record for it when the action arrived): the policy printed more than "
+                "one line for an earlier frame, or answered before reading its frame");
   }
   std::optional<TransformRecord> record = read_record();
   if (!record) {
@@ -71,6 +71,14 @@ const TransformRecord& TransformStream::for_action(std::size_t index, const std:
   ++m_read;
   m_current = std::move(*record);
   return m_current;
+}
+
+void TransformStream::next_action_waiting(std::size_t index) {
+  if (index + 1 != m_read) {
+    throw Error("internal: next_action_waiting(" + std::to_string(index) + ") after " +
+                std::to_string(m_read) + " transform records");
+  }
+  m_next_came_first = m_live_actions && !m_reader.ready();
 }
 
 void TransformStream::finish(std::size_t actions) {

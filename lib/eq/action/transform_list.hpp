@@ -11,9 +11,12 @@
 //   - when the actions are live too (a pipe, a FIFO, a terminal), record n must already be
 //     there when action n arrives: eq-canon writes it before frame n leaves, so a policy can
 //     answer frame n only after it. An action that comes first is an extra line (the policy
-//     printed two lines for an earlier frame, or answered before reading its frame), refused
-//     when it is read (if the next frame left before the extra line was read, a later action
-//     is the one refused: the one that finds no record at the latest);
+//     printed two lines for an earlier frame, or answered before reading its frame). It is
+//     seen when action n + 1 is already waiting while action n is mapped, before action n
+//     leaves (next_action_waiting(): in a closed loop frame n + 1 cannot exist before then),
+//     and otherwise when it is read (if the next frame left before the extra line arrived, a
+//     later action is the one refused: the one that finds no record at the latest). Answers
+//     that echo their frame ("eq_frame", frame_echo.hpp) are checked exactly instead;
 //   - records that end before the actions, or a record left over when the actions end (a frame
 //     the policy printed no line for), are errors naming the frame.
 
@@ -55,6 +58,12 @@ class TransformStream {
   // action `where` names ("standard input line 5"). Throws eq::Error naming the frame when the
   // streams are out of step, or when the record is bad.
   const TransformRecord& for_action(std::size_t index, const std::string& where);
+  // Says that the action after action `index` is already waiting, before action `index` is passed
+  // on. If the records have none for it yet (record index + 2 is not there and the records have
+  // not ended), that action came before its frame left eq-canon: the next for_action() refuses it
+  // (when the actions are live). A record appears, never vanishes, so this is sound however late
+  // the caller looks.
+  void next_action_waiting(std::size_t index);
   // After the last action (`actions` of them): throws eq::Error naming the first frame that got
   // no action when another record follows. Waits for the record stream to end.
   void finish(std::size_t actions);
@@ -65,6 +74,7 @@ class TransformStream {
   DocumentReader m_reader;
   bool m_live_actions;
   std::size_t m_read = 0;
+  bool m_next_came_first = false;  // next_action_waiting() found no record for the next action
   TransformRecord m_current;
 };
 

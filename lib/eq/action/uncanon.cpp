@@ -12,6 +12,7 @@
 #include "eq/action/transform_list.hpp"
 #include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
+#include "eq/frame_echo.hpp"
 #include "eq/io/frame_reader.hpp"
 #include "eq/io/record_output.hpp"
 
@@ -133,6 +134,10 @@ void uncanon(const UncanonOptions& options, std::FILE* out) {
     if (!action) {
       break;
     }
+    // A policy that echoes its frame is checked exactly: its answer says which frame it is for.
+    if (const std::optional<long long> echo = take_frame_echo(*action, actions.where())) {
+      check_frame_echo(*echo, static_cast<long long>(n + 1), actions.where(), "the policy");
+    }
     if (!stream && !transforms) {
       transforms.emplace(TransformList::read(options.transform));
     }
@@ -158,6 +163,11 @@ void uncanon(const UncanonOptions& options, std::FILE* out) {
       if (calibration && !calibration->approximation.empty() && schema.needs_world() &&
           mapped.is_object()) {
         mapped["eq_approximate"] = true;
+      }
+      // Before this action leaves: in a closed loop the next frame is sent only after it, so a
+      // next action already waiting now came before its frame (TransformStream).
+      if (stream && actions.line_waiting()) {
+        stream->next_action_waiting(n);
       }
       write_line(mapped, out);
     } catch (const Error& e) {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "eq/error.hpp"
+#include "eq/frame_echo.hpp"
 #include "eq/io/frame_writer.hpp"
 #include "eq/json_limits.hpp"
 
@@ -148,7 +149,12 @@ nlohmann::ordered_json CommandPolicy::run(const cv::Mat& image, const std::strin
   if (!result.succeeded()) {
     throw Error(who + " " + result.describe(options) + " on " + context + with_stderr(result));
   }
-  return parse_action(result.output, who, context, with_stderr(result));
+  nlohmann::ordered_json action = parse_action(result.output, who, context, with_stderr(result));
+  // A process per image reads one frame: an echo, if any, says 1 (frame_echo.hpp).
+  if (const std::optional<long long> echo = take_frame_echo(action, who + " on " + context)) {
+    check_frame_echo(*echo, 1, who + " on " + context, who);
+  }
+  return action;
 }
 
 StreamPolicy::StreamPolicy(PolicyCommand command)
@@ -182,7 +188,14 @@ nlohmann::ordered_json StreamPolicy::run(const cv::Mat& image, const std::string
   const std::string where =
       "frame " + std::to_string(m_process->exchanges() + 1) + " (" + context + ")";
   const std::string line = m_process->exchange(frame, where);
-  return parse_action(line, who, where, process::stderr_says(m_process->first_error_line()));
+  nlohmann::ordered_json action =
+      parse_action(line, who, where, process::stderr_says(m_process->first_error_line()));
+  // The stream protocol's frame echo is checked and taken out: it is not part of the action
+  // (every frame has its own number, so left in it would differ between the turned copies).
+  if (const std::optional<long long> echo = take_frame_echo(action, who + " on " + where)) {
+    check_frame_echo(*echo, m_process->exchanges(), who + " on " + where, who);
+  }
+  return action;
 }
 
 }  // namespace eq::check

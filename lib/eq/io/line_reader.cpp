@@ -1,6 +1,7 @@
 #include "eq/io/line_reader.hpp"
 
 #include <cstring>
+#include <string_view>
 
 #include "eq/error.hpp"
 
@@ -61,6 +62,30 @@ bool LineReader::ready() {
       return m_input->ended();
     }
   }
+}
+
+bool LineReader::has_line() {
+  while (m_input->read_ready() > 0)
+    continue;  // take in what is there without waiting (never more than the buffer holds)
+  const auto* data = reinterpret_cast<const char*>(m_input->data());
+  const std::string_view buffered(data, m_input->available());
+  std::size_t begin = 0;
+  while (begin < buffered.size()) {
+    const std::size_t newline = buffered.find('\n', begin);
+    if (newline == std::string_view::npos && !m_input->ended()) {
+      return false;  // a line still being written
+    }
+    const std::string_view line =
+        buffered.substr(begin, newline == std::string_view::npos ? newline : newline - begin);
+    if (line.find_first_not_of(" \t\r") != std::string_view::npos) {
+      return true;
+    }
+    if (newline == std::string_view::npos) {
+      return false;
+    }
+    begin = newline + 1;
+  }
+  return false;
 }
 
 std::string LineReader::rest(std::size_t max_bytes) {

@@ -34,6 +34,11 @@ class LineReader {
   // True when next() would return without waiting: a whole line is buffered (or can be read
   // without blocking), or the input has ended. Never waits.
   bool ready();
+  // True when a whole line that is not blank (not only spaces, tabs and CR) is buffered or can be
+  // read without blocking; false at the end of the input with none. Never waits. (Unlike ready(),
+  // the end of the input is not a line: a closed loop asks whether the next answer is already
+  // there.)
+  bool has_line();
   // Everything left in the input (the rest of a document), at most `max_bytes` bytes; throws
   // eq::Error naming the input when there is more.
   std::string rest(std::size_t max_bytes);
