@@ -14,8 +14,9 @@ What it reads (files under tests/ and examples/, and under bench/ against the be
     (here-documents, `python3 -c '...'`), top-level names only. The standard library and the
     project's own modules (a .py file or folder of that name in the repository, such as the
     generated `tensorflow` package of lib/eq/dataset/proto) are skipped. A module that is not
-    installed here cannot be traced to its package and fails the check, naming where it is
-    imported.
+    installed here cannot be traced to its package: for the tests and examples that fails the
+    check, naming where it is imported (setup-deps --test has run before the tests); for the
+    benchmarks it is listed as not checked (make bench installs their packages itself).
   - Programs: the words in command position of shell scripts (a line's first word, after |, &&,
     ||, ;, $(, `then`, `do`, `exec`, `command -v`) that this machine resolves to a file; the
     project's own tools are skipped. A program missing here is caught when its test skips (and a
@@ -175,6 +176,7 @@ def main():
     local = local_names()
     stdlib = set(sys.stdlib_module_names) | set(sys.builtin_module_names)
     problems = []
+    unchecked = []  # modules of the benchmarks that are not installed here
     seen = set()
 
     def check_package(what, where, package, covered, list_name):
@@ -206,6 +208,9 @@ def main():
                 if spec is not None and not origin and spec.submodule_search_locations:
                     origin = list(spec.submodule_search_locations)[0]  # a namespace package
                 if not origin:
+                    if list_name == "bench":
+                        unchecked.append(module)  # make bench installs what it needs first
+                        continue
                     problems.append("%s: the Python module %s is not installed (which Debian package "
                                     "has it? add that package to scripts/setup-deps)" % (where, module))
                     continue
@@ -229,6 +234,9 @@ def main():
         return 1
     print("check_test_deps: every module and program the tests, examples and benchmarks use comes "
           "from setup-deps' packages or the base system (%d packages covered)" % len(covered_test))
+    if unchecked:
+        print("check_test_deps: not checked, as not installed here (scripts/setup-deps --bench "
+              "installs the benchmarks' packages): %s" % ", ".join(sorted(unchecked)))
     return 0
 
 
