@@ -9,6 +9,8 @@ hdf5, with h5py and numpy (independent of eq-tools).
                                        (values, types, chunking, compression), images turned by
                                        each step's element; writes OUT.actions.jsonl
   hdf5_fixture.py roundtrip IN BACK    BACK (eq-uncanon's actions) equals IN's within 1e-9
+  hdf5_fixture.py set DIR N            N files DIR/task_<k>.hdf5 of 2 demos each (2 to 4 steps),
+                                       for the scale-out tests
   hdf5_fixture.py same A B             the image and action datasets of A and B are equal
   hdf5_fixture.py checkwide IN OUT     DIR/wide.hdf5 (made by make: 24 rows x 28 columns, chunked,
                                        gzip) canonicalized with -g C2 --canvas keep: every image
@@ -106,6 +108,25 @@ def check_wide(src, out):
             if len({r["element"] for r in recs}) < 1 or len(recs) != steps:
                 print(f"FAIL {out}: {demo} has {len(recs)} records"); bad = 1
     return bad
+
+
+def make_set(out, files):
+    os.makedirs(out, exist_ok=True)
+    for k in range(files):
+        rng = np.random.default_rng(200 + k)
+        with h5py.File(f"{out}/task_{k}.hdf5", "w") as f:
+            data = f.create_group("data")
+            data.attrs["env_name"] = f"libero_task_{k}"
+            data.attrs["num_demos"] = 2
+            for i in range(2):
+                steps = 2 + (k + i) % 3
+                g = data.create_group(f"demo_{i}")
+                g.attrs["num_samples"] = steps
+                for key in IMAGES:
+                    g.create_dataset(key, data=np.stack([scene(rng) for _ in range(steps)]))
+                actions = rng.uniform(-1, 1, (steps, 7))
+                g.create_dataset("actions", data=actions)
+                g.create_dataset("obs/ee_pos", data=rng.normal(size=(steps, 3)))
 
 
 def make(out):
@@ -214,6 +235,8 @@ if __name__ == "__main__":
         sys.exit(roundtrip(sys.argv[2], sys.argv[3]))
     elif cmd == "checkwide":
         sys.exit(check_wide(sys.argv[2], sys.argv[3]))
+    elif cmd == "set":
+        make_set(sys.argv[2], int(sys.argv[3]))
     elif cmd == "same":
         sys.exit(same(sys.argv[2], sys.argv[3]))
     else:

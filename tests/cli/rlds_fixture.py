@@ -13,6 +13,9 @@ schema files (lib/eq/dataset/proto), whose field numbers are tensorflow's.
                                         canonical actions, one per step) for eq-uncanon
   rlds_fixture.py roundtrip DIR BACK    the actions eq-uncanon mapped back (BACK) equal the
                                         original ones within 1e-9
+  rlds_fixture.py set PYDIR DIR N       N shards of 2 episodes each (2 to 4 steps), for the
+                                        scale-out tests: DIR/libero-train.tfrecord-0000K-of-N,
+                                        dataset_info.json and features.json
   rlds_fixture.py tamper PYDIR SHARD R K I
                                         adds 0.5 to value I of float feature K of record R of
                                         SHARD, framed again with correct CRCs (for --check)
@@ -167,6 +170,22 @@ def make(pydir, out):
     write_shard(f"{out}/bad/junk-train.tfrecord-00000-of-00001", [b"\xff\xff\xff\xff junk"])
 
 
+def make_set(pydir, out, shards):
+    sys.path.insert(0, pydir)
+    from tensorflow.core.example import example_pb2 as pb
+    os.makedirs(out, exist_ok=True)
+    with open(out + "/dataset_info.json", "w") as f:
+        json.dump({"name": "libero_test", "version": "1.0.0", "splits": [
+            {"name": "train", "shardLengths": ["2"] * shards}]}, f)
+    with open(out + "/features.json", "w") as f:
+        f.write('{"featuresDict": {"features": {"steps": {}}}}\n')
+    for k in range(shards):
+        rng = np.random.default_rng(100 + k)
+        examples = [episode(pb, rng, 2 + (k + e) % 3, 2 * k + e, False) for e in range(2)]
+        write_shard(f"{out}/libero-train.tfrecord-{k:05d}-of-{shards:05d}",
+                    [e.SerializeToString() for e in examples])
+
+
 def features(ex):
     return ex.features.feature
 
@@ -255,6 +274,8 @@ if __name__ == "__main__":
         sys.exit(check(sys.argv[2], sys.argv[3], sys.argv[4]))
     elif command == "roundtrip":
         sys.exit(roundtrip(sys.argv[2], sys.argv[3], sys.argv[4]))
+    elif command == "set":
+        make_set(sys.argv[2], sys.argv[3], int(sys.argv[4]))
     elif command == "tamper":
         tamper(sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5], int(sys.argv[6]))
     else:

@@ -39,6 +39,14 @@ void add_dataset_options(CLI::App& app, dataset::DatasetOptions& o,
   app.add_option("-j,--jobs", o.jobs, "worker threads for the steps of a file (0 = one per core)")
       ->capture_default_str()
       ->type_name("N");
+  app.add_option("--shard-index", o.shard_index,
+                 "work on shard I of --num-shards N of the files (sorted by name, dealt round "
+                 "robin), or 'slurm': this task's of a Slurm job array")
+      ->type_name("I|slurm");
+  app.add_option("--num-shards", o.num_shards,
+                 "the number of shards (with --shard-index slurm: the task IDs are the shards; "
+                 "default there: the array's task count)")
+      ->type_name("N");
   app.add_option("FILE", o.inputs, inputs_help)->required()->type_name("");
 }
 

@@ -14,6 +14,8 @@
 //       --check           write nothing: canonicalize each file again and compare the result
 //                         with the files a run left under -O DIR (file_run.hpp)
 //   -j, --jobs N          worker threads for the steps of a file (0 = one per core)
+//       --shard-index I   work on part I of N of the file list only (shard.hpp), or the part
+//       --num-shards N    of this task of a Slurm job array (--shard-index slurm)
 // and the orbit and scorer options of eq(7).
 
 #include <string>
@@ -36,6 +38,8 @@ struct DatasetOptions {
   bool keep_going = false;
   bool check = false;  // --check: canonicalize again and compare with DIR's files (file_run.hpp)
   int jobs = 1;
+  std::string shard_index;  // "" (the whole list), a number, or "slurm" (shard.hpp)
+  std::string num_shards;   // "" or a number; read by resolve_shard(), which says what is wrong
   std::vector<std::string> inputs;
 
   // Throws eq::UsageError for a missing -O or --image, or a bad -j; call after parsing.

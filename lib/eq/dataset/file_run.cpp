@@ -10,6 +10,7 @@
 
 #include "eq/batch/ordered_pool.hpp"
 #include "eq/dataset/metadata.hpp"
+#include "eq/dataset/shard.hpp"
 #include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 #include "eq/exit_status.hpp"
@@ -39,6 +40,19 @@ void one_file(const DatasetOptions& options, int& status, const std::function<vo
   }
 }
 
+// Throws eq::UsageError when an input names no file or two inputs have one file name (their
+// outputs would collide).
+void check_file_names(const std::vector<std::string>& inputs) {
+  std::set<std::string> names;
+  for (const auto& input : inputs) {
+    const std::string name = std::filesystem::path(input).filename().string();
+    if (name.empty() || name == "." || name == "..")
+      throw UsageError("the input " + quote(input) + " names no file");
+    if (!names.insert(name).second)
+      throw UsageError("two inputs are called " + quote(name) + ": their outputs would collide");
+  }
+}
+
 }  // namespace
 
 int run_files(const DatasetOptions& options, const FileWork& work) {
@@ -46,14 +60,7 @@ int run_files(const DatasetOptions& options, const FileWork& work) {
   std::error_code ec;
   if (!fs::is_directory(options.out_dir, ec))
     throw Error("the output folder " + quote(options.out_dir) + " is not an existing folder");
-  std::set<std::string> names;
-  for (const auto& input : options.inputs) {
-    const std::string name = fs::path(input).filename().string();
-    if (name.empty() || name == "." || name == "..")
-      throw UsageError("the input " + quote(input) + " names no file");
-    if (!names.insert(name).second)
-      throw UsageError("two inputs are called " + quote(name) + ": their outputs would collide");
-  }
+  check_file_names(options.inputs);
   batch::Progress progress(true, std::nullopt);
   int status = kExitSuccess;
   for (const auto& input : options.inputs) {
@@ -74,6 +81,29 @@ int run_files(const DatasetOptions& options, const FileWork& work) {
   }
   progress.finish();
   return status;
+}
+
+bool commit_outputs(const DatasetOptions& options, const std::string& output,
+                    const std::function<void()>& commit_data, io::AtomicFile& records) {
+  std::error_code ec;
+  if (options.resume && std::filesystem::is_regular_file(records.path(), ec) &&
+      std::filesystem::is_regular_file(output, ec)) {
+    warn(quote(output) + " was finished by another run while this one worked on it; kept it");
+    return false;
+  }
+  try {
+    commit_data();
+    records.commit();
+  } catch (const Error&) {
+    // Without --resume or --overwrite, the commit refuses to replace what another run on the
+    // same file renamed into place meanwhile (io::AtomicFile); say why.
+    if (options.overwrite || !std::filesystem::exists(std::filesystem::symlink_status(output, ec)))
+      throw;
+    throw Error(quote(output) +
+                " was written by another run while this one worked on it; not overwriting it "
+                "(--resume keeps it)");
+  }
+  return true;
 }
 
 namespace {
@@ -163,13 +193,23 @@ int check_files(const DatasetOptions& options, const FileWork& work, const FileC
 int run_format(const DatasetOptions& options, const FormatRun& format,
                const std::function<FileWork(const StepCanonicalizer&, int threads)>& make_work) {
   options.validate();
+  const std::optional<Shard> shard =
+      resolve_shard(options.shard_index, options.num_shards, process_environment());
+  check_file_names(options.inputs);  // over the whole list: every shard refuses alike
+  DatasetOptions task = options;
+  if (shard)
+    task.inputs = shard_files(options.inputs, shard);
+  if (shard && task.inputs.empty()) {
+    warn(describe(*shard) + " holds none of the " + std::to_string(options.inputs.size()) +
+         " files: nothing to do");
+  }
   const int threads = batch::worker_count(options.jobs);
   const StepCanonicalizer canonicalizer(options, threads);
   action::Json description = describe_run(options, format.format, canonicalizer.schema().to_json());
   description["changed"] = format.changed;
   if (options.check)
-    return check_files(options, make_work(canonicalizer, threads), format.compare);
-  const int status = run_files(options, make_work(canonicalizer, threads));
+    return check_files(task, make_work(canonicalizer, threads), format.compare);
+  const int status = run_files(task, make_work(canonicalizer, threads));
   copy_metadata(options, format.metadata, description);
   return status;
 }

@@ -11,6 +11,12 @@
 // place inside it; with `keep_going` it is reported on stderr, its outputs are not written and
 // the run carries on, and the result is kExitTrouble.
 //
+// Two runs on one file at once (a task resubmitted while its first attempt still runs) each
+// write their own temporary files; the first to finish renames its outputs into place. The
+// second, at its end, finds them: with `resume` it keeps them and renames nothing (said on
+// stderr), without `resume` or `overwrite` it refuses to replace them (a bad file), and with
+// `overwrite` it replaces them with its own (the same bytes, for the same command).
+//
 // Progress: the steps done, on stderr when it is a terminal (batch/progress.hpp).
 
 #include <functional>
@@ -21,13 +27,22 @@
 #include "eq/batch/progress.hpp"
 #include "eq/dataset/dataset_options.hpp"
 #include "eq/dataset/step_canonicalizer.hpp"
+#include "eq/io/atomic_file.hpp"
 
 namespace eq::dataset {
 
 // Works `input` into `output` (the data file) and `records` (its transform records, JSON
-// Lines), both final paths the work writes through io::AtomicFile, records committed last.
+// Lines), both final paths the work writes through io::AtomicFile and renames into place with
+// commit_outputs().
 using FileWork = std::function<void(const std::string& input, const std::string& output,
                                     const std::string& records, batch::Progress& progress)>;
+
+// The end of a FileWork: renames the data file (`commit_data`, which renames `output`'s
+// temporary file) and then `records` into place. With options.resume, when `output`'s records
+// appeared while this run worked (another run on the same file finished first), renames
+// nothing, says so on stderr and returns false: the other run's outputs stay as they are.
+bool commit_outputs(const DatasetOptions& options, const std::string& output,
+                    const std::function<void()>& commit_data, io::AtomicFile& records);
 
 // Returns kExitSuccess, or kExitTrouble when keep_going left files out. Throws eq::UsageError
 // when two inputs have one file name (their outputs would collide).
@@ -58,10 +73,12 @@ struct FormatRun {
   FileCompare compare;
 };
 
-// A whole run of one format: validates the options, makes the step canonicalizer for the
-// worker threads, runs the work make_work() gives over the files, then writes the metadata (after
-// the files, so that a run that fails leaves nothing it did not finish). Returns the exit
-// status as run_files() does. With options.check, check_files() instead, and no metadata.
+// A whole run of one format: validates the options, takes the files of the shard the options
+// name (shard.hpp: all of them without one), makes the step canonicalizer for the worker
+// threads, runs the work make_work() gives over the files, then writes the metadata (after the
+// files, so that a run that fails leaves nothing it did not finish; every shard writes the
+// same). Returns the exit status as run_files() does. With options.check, check_files()
+// instead, and no metadata.
 int run_format(const DatasetOptions& options, const FormatRun& format,
                const std::function<FileWork(const StepCanonicalizer&, int threads)>& make_work);
 

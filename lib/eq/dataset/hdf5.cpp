@@ -292,8 +292,8 @@ class Hdf5File {
         this->demo(in.get(), out.get(), demo, record_file, progress);
       hdf5_check(H5Fflush(out.get(), H5F_SCOPE_GLOBAL), "cannot write " + quote(output));
     }
-    out_file.commit();
-    record_file.commit();
+    commit_outputs(
+        m_options, output, [&] { out_file.commit(); }, record_file);
   }
 
  private:
@@ -356,6 +356,8 @@ class Hdf5File {
       } else if (kind == Hdf5CopyKind::descend) {
         Hdf5Id from(H5Gopen2(in, name.c_str(), H5P_DEFAULT), H5Gclose);
         Hdf5Id properties(from.valid() ? H5Gget_create_plist(from.get()) : -1, H5Pclose);
+        if (properties.valid())
+          H5Pset_obj_track_times(properties.get(), false);  // the same bytes at every run
         Hdf5Id to(properties.valid()
                       ? H5Gcreate2(out, name.c_str(), H5P_DEFAULT, properties.get(), H5P_DEFAULT)
                       : -1,
@@ -369,6 +371,8 @@ class Hdf5File {
         Hdf5Id type(from.valid() ? H5Dget_type(from.get()) : -1, H5Tclose);
         Hdf5Id space(from.valid() ? H5Dget_space(from.get()) : -1, H5Sclose);
         Hdf5Id properties(from.valid() ? H5Dget_create_plist(from.get()) : -1, H5Pclose);
+        if (properties.valid())
+          H5Pset_obj_track_times(properties.get(), false);  // the same bytes at every run
         Hdf5Id to(type.valid() && space.valid() && properties.valid()
                       ? H5Dcreate2(out, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
                                    properties.get(), H5P_DEFAULT)
@@ -596,8 +600,10 @@ class Hdf5File {
     H5Tset_cset(type.get(), H5T_CSET_UTF8);
     const hsize_t count = lines.size();
     Hdf5Id space(H5Screate_simple(1, &count, nullptr), H5Sclose);
+    Hdf5Id properties(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_obj_track_times(properties.get(), false);  // the same bytes at every run
     Hdf5Id dataset(H5Dcreate2(group, "eq_transforms", type.get(), space.get(), H5P_DEFAULT,
-                              H5P_DEFAULT, H5P_DEFAULT),
+                              properties.get(), H5P_DEFAULT),
                    H5Dclose);
     std::vector<const char*> pointers;
     for (const auto& line : lines)

@@ -5,6 +5,7 @@
 #include <iterator>
 #include <optional>
 
+#include "eq/dataset/shard.hpp"
 #include "eq/error.hpp"
 #include "eq/io/atomic_file.hpp"
 
@@ -43,7 +44,8 @@ void metadata_put(const std::filesystem::path& target, const std::string& bytes,
 void copy_metadata(const DatasetOptions& options, const std::vector<std::string>& names,
                    const action::Json& description) {
   namespace fs = std::filesystem;
-  const fs::path folder = fs::path(options.inputs.at(0)).parent_path();
+  // The first file in name order (shard.hpp), so that every shard of a run copies the same.
+  const fs::path folder = fs::path(shard_files(options.inputs, std::nullopt).at(0)).parent_path();
   for (const auto& name : names) {
     if (const auto bytes = metadata_read_file(folder / name))
       metadata_put(fs::path(options.out_dir) / name, *bytes, options.overwrite, options.fsync);

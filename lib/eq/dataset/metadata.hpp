@@ -2,7 +2,8 @@
 // The metadata files beside a dataset's files, and what eq-dataset changed (eq-dataset(1)).
 //
 // copy_metadata() copies each of `names` (e.g. RLDS's dataset_info.json and features.json)
-// from the folder of the first input into the output folder, byte for byte: the canonical
+// from the folder of the first input in name order (shard.hpp; the same for every shard of a
+// run) into the output folder, byte for byte: the canonical
 // shards have the same features, shapes and counts. A copy already there with the same bytes
 // (another host's, a resumed run's) is left; one with other bytes is an error unless
 // `overwrite`. Names that are not beside the input are skipped.

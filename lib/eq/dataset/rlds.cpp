@@ -94,8 +94,8 @@ class RldsShard {
       episode(example, reader.where(), reader.index(), record_file, progress);
       writer.write(serialize(example, reader.where()));
     }
-    writer.commit();
-    record_file.commit();
+    commit_outputs(
+        m_options, output, [&] { writer.commit(); }, record_file);
   }
 
  private:
