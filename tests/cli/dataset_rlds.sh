@@ -137,5 +137,25 @@ check "keep-going: one message" 1 "$(grep -c 'bad data CRC' "$tmp/err")"
 cmp -s "$tmp/o/${shards[0]}" "$tmp/out/${shards[0]}" || { echo "FAIL keep-going: good shard"; fail=1; }
 [ ! -e "$tmp/o/crc-$b" ] || { echo "FAIL keep-going: bad shard written"; fail=1; }
 
+# --png-level 0: stored PNGs, larger, the same pixels (the fixture's own check: np.rot90 of
+# each input image) and the same records as level 1; --check with it finds them the same; a
+# level outside 0..9 is one line, exit 2.
+mkdir "$tmp/stored"
+"$tool" "${args[@]}" --png-level 0 -O "$tmp/stored" "${in[@]}" || fail=1
+"$py" "$here/rlds_fixture.py" check "$tmp/py" "$tmp/in" "$tmp/stored" || fail=1
+for s in "${shards[@]}"; do
+  cmp -s "$tmp/out/$s.eq.jsonl" "$tmp/stored/$s.eq.jsonl" || { echo "FAIL png level 0: records"; fail=1; }
+  [ "$(stat -c %s "$tmp/stored/$s")" -gt "$(stat -c %s "$tmp/out/$s")" ] ||
+    { echo "FAIL png level 0: not larger than level 1"; fail=1; }
+done
+"$tool" "${args[@]}" --png-level 0 --check -O "$tmp/stored" "${in[@]}" >/dev/null
+check "png level 0: --check" 0 $?
+grep -q '"png_level": 0' "$tmp/stored/eq-dataset.json" || { echo "FAIL png level 0: eq-dataset.json"; fail=1; }
+rm -rf "$tmp/o" && mkdir "$tmp/o"
+"$tool" "${args[@]}" --png-level 10 -O "$tmp/o" "${in[@]}" >"$tmp/stdout" 2>"$tmp/err"
+check "png level 10: status" 2 $?
+check "png level 10: stderr" "eq-dataset: --png-level 10: a PNG level is 0 (stored) to 9 (smallest), 1 the default" "$(cat "$tmp/err")"
+check "png level 10: outputs" "" "$(ls -A "$tmp/o")$(cat "$tmp/stdout")"
+
 [ "$fail" -eq 0 ] && echo "dataset_rlds: all checks passed"
 exit "$fail"

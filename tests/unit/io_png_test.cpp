@@ -169,6 +169,9 @@ TEST(IoPng, LevelsTradeSizeForSpeed) {
   encode_png(photo, 1, fast);
   encode_png(photo, 9, best);
   EXPECT_GT(stored.size(), photo.total());
+  // Stored: the rows and their filter bytes, 5 bytes a 64 KiB block, the chunks around them.
+  const std::size_t raw = photo.total() * photo.elemSize() + photo.rows;
+  EXPECT_LT(stored.size(), raw + 5 * (raw / 65535 + 1) + 64);
   EXPECT_LT(fast.size(), stored.size() * 9 / 10);
   EXPECT_LT(best.size(), fast.size());
   EXPECT_EQ(max_difference(decode_png_bytes(best), photo), 0);

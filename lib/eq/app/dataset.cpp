@@ -64,6 +64,12 @@ int dataset_main(int argc, char** argv) {
       app.add_subcommand("rlds", "RLDS episodes in TFRecord shards (tf.train.Example)");
   add_dataset_options(*rlds_command, rlds,
                       "TFRecord shards (NAME-train.tfrecord-00000-of-00016 ...)");
+  rlds_command
+      ->add_option("--png-level", rlds.png_level,
+                   "PNG level of the canonical images: 1 libdeflate's fastest (default), 0 "
+                   "stored (fastest write, files of the raw size), 2-9 zlib's (smaller, slower)")
+      ->capture_default_str()
+      ->type_name("L");
   dataset::DatasetOptions hdf5;
   CLI::App* hdf5_command =
       app.add_subcommand("hdf5", "LIBERO and robomimic HDF5 files (data/demo_<i>/...)");

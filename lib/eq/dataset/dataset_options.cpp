@@ -7,6 +7,10 @@ namespace eq::dataset {
 
 void DatasetOptions::validate() const {
   batch::worker_count(jobs);
+  if (png_level < 0 || png_level > 9) {
+    throw Error("--png-level " + std::to_string(png_level) +
+                ": a PNG level is 0 (stored) to 9 (smallest), 1 the default");
+  }
   if (out_dir.empty())
     throw UsageError("-O DIR is required: the folder for the canonical files");
   if (images.empty())

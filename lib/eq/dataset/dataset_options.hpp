@@ -14,6 +14,7 @@
 //       --check           write nothing: canonicalize each file again and compare the result
 //                         with the files a run left under -O DIR (file_run.hpp)
 //   -j, --jobs N          worker threads for the steps of a file (0 = one per core)
+//       --png-level L     rlds: the PNG level of the canonical images (io/png.hpp), 0 to 9
 //       --shard-index I   work on part I of N of the file list only (shard.hpp), or the part
 //       --num-shards N    of this task of a Slurm job array (--shard-index slurm)
 // and the orbit and scorer options of eq(7).
@@ -38,11 +39,13 @@ struct DatasetOptions {
   bool keep_going = false;
   bool check = false;  // --check: canonicalize again and compare with DIR's files (file_run.hpp)
   int jobs = 1;
+  int png_level = 1;  // rlds only: 1 (libdeflate's fastest), 0 (stored, fastest, largest), 2-9
   std::string shard_index;  // "" (the whole list), a number, or "slurm" (shard.hpp)
   std::string num_shards;   // "" or a number; read by resolve_shard(), which says what is wrong
   std::vector<std::string> inputs;
 
-  // Throws eq::UsageError for a missing -O or --image, or a bad -j; call after parsing.
+  // Throws eq::UsageError for a missing -O or --image, or a bad -j, and eq::Error (one line)
+  // for a PNG level outside 0..9; call after parsing.
   void validate() const;
 };
 

@@ -207,6 +207,8 @@ int run_format(const DatasetOptions& options, const FormatRun& format,
   const StepCanonicalizer canonicalizer(options, threads);
   action::Json description = describe_run(options, format.format, canonicalizer.schema().to_json());
   description["changed"] = format.changed;
+  for (const auto& [key, value] : format.settings.items())
+    description[key] = value;
   if (options.check)
     return check_files(task, make_work(canonicalizer, threads), format.compare);
   const int status = run_files(task, make_work(canonicalizer, threads));

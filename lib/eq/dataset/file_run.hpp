@@ -71,6 +71,7 @@ struct FormatRun {
   std::string changed;
   std::vector<std::string> metadata;
   FileCompare compare;
+  action::Json settings = action::Json::object();  // added to eq-dataset.json ("png_level")
 };
 
 // A whole run of one format: validates the options, takes the files of the shard the options

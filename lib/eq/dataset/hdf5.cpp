@@ -237,6 +237,51 @@ herr_t hdf5_visit_float_sets(hid_t, const char* name, const H5O_info_t* info, vo
   return 0;
 }
 
+// `json` (one JSON object as nlohmann's dump() writes it: no spaces) without its top-level
+// members whose text starts with one of `keys` ("\"step\":"). Strings, arrays and objects
+// inside it are skipped whole, so a nested member of the same name stays.
+std::string hdf5_without_members(const std::string& json, std::initializer_list<const char*> keys) {
+  std::string out;
+  out.reserve(json.size());
+  std::size_t i = 0;
+  int depth = 0;
+  bool in_string = false;
+  std::size_t member = std::string::npos;  // where the current top-level member begins
+  auto drop = [&](std::size_t begin) {
+    for (const char* key : keys) {
+      if (json.compare(begin, std::strlen(key), key) == 0)
+        return true;
+    }
+    return false;
+  };
+  for (; i < json.size(); ++i) {
+    const char c = json[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      if (++depth == 1)
+        member = i + 1;
+    } else if (c == '}' || c == ']' || (c == ',' && depth == 1)) {
+      if (depth == 1) {
+        // The member json[member, i) ends here (at ',' or the closing brace).
+        if (member < i && !drop(member))
+          out.append(out.empty() ? "{" : ",").append(json, member, i - member);
+        member = i + 1;
+      }
+      if (c != ',')
+        --depth;
+    }
+  }
+  return out.empty() ? "{}" : out + "}";
+}
+
 // One image dataset of a demo: T x H x W (x C) uint8, read from the input file's dataset and
 // written to the output file's.
 struct Hdf5ImageSet {
@@ -535,10 +580,12 @@ class Hdf5File {
       if (!floats.sets.empty())
         result.document = m_canonicalizer.map_step(task.document, record, at);
       nlohmann::json line = to_json(record);
-      result.record = line.dump();
       line["demo"] = path.substr(5);
       line["step"] = task.step;
-      result.line = line.dump() + "\n";
+      result.line = line.dump();
+      // The record alone is the line without the two members (one dump, not two).
+      result.record = hdf5_without_members(result.line, {"\"demo\":", "\"step\":"});
+      result.line += '\n';
       return result;
     };
     const std::function<void(Hdf5StepResult&)> emit = [&](Hdf5StepResult& result) {

@@ -178,8 +178,11 @@ class RldsShard {
       const TransformRecord record =
           m_canonicalizer.canonicalize(decoded, m_options.images, worker, at);
       RldsStepResult result;
+      io::WriteOptions png;
+      png.format = io::Format::png;
+      png.png_level = m_options.png_level;
       for (const auto& image : decoded)
-        result.encoded.push_back(io::encode(image, {io::Format::png}));
+        result.encoded.push_back(io::encode(image, png));
       if (!floats.empty())
         result.document = m_canonicalizer.map_step(task.document, record, at);
       nlohmann::json line = to_json(record);
@@ -324,7 +327,8 @@ int run_rlds(const DatasetOptions& options) {
                          "the images of the listed features, canonical and PNG-encoded; the float "
                          "features the action schema names, in the canonical frame; nothing else",
                          {"dataset_info.json", "features.json"},
-                         rlds_compare_shards};
+                         rlds_compare_shards,
+                         {{"png_level", options.png_level}}};
   return run_format(options, format, [&](const StepCanonicalizer& canonicalizer, int threads) {
     auto shard = std::make_shared<RldsShard>(options, canonicalizer, threads);
     return FileWork(

@@ -26,7 +26,7 @@ TransformRecord StepCanonicalizer::canonicalize(std::vector<cv::Mat>& images,
     const Orbit orbit(images.at(0), m_spec);
     Scorer& scorer = *m_scorers.at(static_cast<std::size_t>(worker));
     record = eq::canonicalize(orbit, scorer.score(orbit), scorer, m_tie_tolerance);
-    images[0] = orbit.element(record.element).clone();
+    images[0] = orbit.element(record.element);  // shared, not copied: the orbit goes
   } catch (const Error& e) {
     throw Error(where + " " + quote(names.at(0)) + ": " + e.what());
   }
@@ -35,7 +35,7 @@ TransformRecord StepCanonicalizer::canonicalize(std::vector<cv::Mat>& images,
     check_fits(record, images[i].size(), what);
     try {
       const Orbit other(images[i], m_spec, record.shift);
-      images[i] = other.element(record.element).clone();
+      images[i] = other.element(record.element);
     } catch (const Error& e) {
       throw Error(what + ": " + e.what());
     }

@@ -213,21 +213,26 @@ class WriteGuard {
   throw Error(what + " is not a valid PNG: " + context.message);
 }
 
-// Level 1, without libpng (for images whose filtered rows fit kFastMaxBytes): every row gets the
-// Sub filter (each byte minus the byte one pixel to its left), the rows are compressed in one call
-// by libdeflate at its level 1, and the chunks IHDR, IDAT, IEND are written around them. On a
-// 224x224 RGB photo libdeflate takes 1.1 ms where zlib's Z_RLE took 2.0 ms, for the same size, and
-// libpng's per-row filtering is gone.
+// Levels 1 and 0, without libpng (for images whose filtered rows fit kFastMaxBytes). Level 1:
+// every row gets the Sub filter (each byte minus the byte one pixel to its left), the rows are
+// compressed in one call by libdeflate at its level 1, and the chunks IHDR, IDAT, IEND are
+// written around them. On a 224x224 RGB photo libdeflate takes 1.1 ms where zlib's Z_RLE took
+// 2.0 ms, for the same size, and libpng's per-row filtering is gone. Level 0: the rows
+// unfiltered, in stored deflate blocks (libdeflate's level 0), so a copy and two checksums.
 struct CompressorFree {
   void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
 };
 
-libdeflate_compressor& fast_compressor() {
-  // One per thread, kept: allocating one costs more than compressing a small frame.
-  thread_local std::unique_ptr<libdeflate_compressor, CompressorFree> compressor(
-      libdeflate_alloc_compressor(1));
+// libdeflate's compressor at `level` (0 or 1).
+libdeflate_compressor& fast_compressor(int level) {
+  // One per thread and level, kept: allocating one costs more than compressing a small frame.
+  thread_local std::unique_ptr<libdeflate_compressor, CompressorFree> compressors[2];
+  auto& compressor = compressors[level == 0 ? 0 : 1];
   if (!compressor) {
-    throw std::bad_alloc();
+    compressor.reset(libdeflate_alloc_compressor(level == 0 ? 0 : 1));
+    if (!compressor) {
+      throw std::bad_alloc();
+    }
   }
   return *compressor;
 }
@@ -249,9 +254,9 @@ void seal_chunk(std::string& out, std::size_t at, const char* type, std::size_t 
            static_cast<std::uint32_t>(libdeflate_crc32(0, base + at + 4, size + 4)));
 }
 
-// The Sub-filtered rows of `image`, each a filter byte (1) and the row's bytes, 16-bit samples
-// big-endian as PNG stores them.
-std::vector<unsigned char> sub_filtered(const cv::Mat& image) {
+// The rows of `image`, each a filter byte and the row's bytes, 16-bit samples big-endian as PNG
+// stores them: Sub-filtered (filter 1), or as they are (filter 0) when `sub` is false.
+std::vector<unsigned char> filtered_rows(const cv::Mat& image, bool sub) {
   const std::size_t pixel = image.elemSize();
   const std::size_t stride = pixel * static_cast<std::size_t>(image.cols);
   const bool swap = image.depth() == CV_16U && std::endian::native == std::endian::little;
@@ -266,6 +271,12 @@ std::vector<unsigned char> sub_filtered(const cv::Mat& image) {
         big_endian[i + 1] = row[i];
       }
       row = big_endian.data();
+    }
+    if (!sub) {
+      *to++ = 0;  // None
+      std::memcpy(to, row, stride);
+      to += stride;
+      continue;
     }
     *to++ = 1;  // Sub
     std::memcpy(to, row, std::min(pixel, stride));
@@ -287,10 +298,12 @@ bool fits_encode_png_fast(const cv::Mat& image) {
          kFastMaxBytes;
 }
 
-void encode_png_fast(const cv::Mat& image, int bit_depth, int color_type, std::string& out) {
+// Level 1 (Sub filter, libdeflate level 1) or level 0 (no filter, stored: libdeflate level 0).
+void encode_png_fast(const cv::Mat& image, int level, int bit_depth, int color_type,
+                     std::string& out) {
   static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  const std::vector<unsigned char> filtered = sub_filtered(image);
-  libdeflate_compressor& compressor = fast_compressor();
+  const std::vector<unsigned char> filtered = filtered_rows(image, level != 0);
+  libdeflate_compressor& compressor = fast_compressor(level);
   const std::size_t bound = libdeflate_zlib_compress_bound(&compressor, filtered.size());
   constexpr std::size_t kIhdr = 13;
   const std::size_t idat_at = sizeof kSignature + 12 + kIhdr;
@@ -526,8 +539,8 @@ void encode_png(const cv::Mat& image, int level, std::string& out) {
   const PngSettings settings{static_cast<png_uint_32>(image.cols),
                              static_cast<png_uint_32>(image.rows), image.depth() == CV_16U ? 16 : 8,
                              kColorTypes[image.channels() - 1], std::clamp(level, 0, 9)};
-  if (settings.level == 1 && fits_encode_png_fast(image)) {
-    encode_png_fast(image, settings.bit_depth, settings.color_type, out);
+  if (settings.level <= 1 && fits_encode_png_fast(image)) {
+    encode_png_fast(image, settings.level, settings.bit_depth, settings.color_type, out);
     return;
   }
   std::vector<png_bytep> rows(static_cast<std::size_t>(image.rows));

@@ -20,9 +20,11 @@
 // of the same size (0.1 % smaller). It is written without libpng, whose per-row filtering cost
 // as much again. (Zlib level 1 with adaptive filters, what OpenCV does for an explicit level 1,
 // was 4.5 times slower than Z_RLE for files 0.4 % smaller; the Paeth filter or adaptive
-// filters save 4-5 % at 1.3-1.7 times the time.) Level 0 stores the pixels uncompressed;
-// levels 2 to 9 use that zlib level through libpng with adaptive filters and the default
-// strategy (a little smaller, many times slower).
+// filters save 4-5 % at 1.3-1.7 times the time.) Level 0 stores the pixels uncompressed
+// (filter None, stored deflate blocks written by libdeflate, without libpng as level 1): files
+// of the raw size plus 0.1 %, for writers that trade space for time (eq-dataset rlds
+// --png-level 0); levels 2 to 9 use that zlib level through libpng with adaptive filters and
+// the default strategy (a little smaller, many times slower).
 
 #include <opencv2/core.hpp>
 #include <string>

@@ -1,7 +1,9 @@
 #include "eq/score/moments.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <vector>
 
 #include "eq/error.hpp"
 
@@ -31,6 +33,37 @@ void accumulate_integer(const cv::Mat& image, Wide& mass, Wide& mx, Wide& my) {
     mass += row_mass;
     mx += row_mx;
     my += static_cast<Wide>(row_mass) * (2LL * y - h2);
+  }
+}
+
+// The same sums for 8- and 16-bit images, from column and row sums: with C(x) the sum of
+// column x's samples and R(y) the sum of row y's, mass = sum R(y), mx = sum (2x - w2) C(x)
+// and my = sum (2y - h2) R(y), the same exact integers in another order. Every pixel costs two
+// additions of a contiguous row of samples (into the per-sample column sums and the row's
+// sum), which the compiler vectorizes; the generic loop above took 10 instructions a byte.
+template <typename T, typename Column>
+__attribute__((optimize("O3"))) void accumulate_columns(const cv::Mat& image, Wide& mass, Wide& mx,
+                                                        Wide& my) {
+  const int channels = image.channels();
+  const std::size_t samples = static_cast<std::size_t>(image.cols) * channels;
+  std::vector<Column> columns(samples, 0);
+  const long long h2 = image.rows - 1;
+  for (int y = 0; y < image.rows; ++y) {
+    const T* row = image.ptr<T>(y);
+    Column row_mass = 0;  // at most the largest sample times the samples of a row
+    for (std::size_t i = 0; i < samples; ++i) {
+      columns[i] += row[i];
+      row_mass += row[i];
+    }
+    mass += static_cast<Wide>(row_mass);
+    my += static_cast<Wide>(row_mass) * (2LL * y - h2);
+  }
+  const long long w2 = image.cols - 1;
+  for (int x = 0; x < image.cols; ++x) {
+    unsigned long long column = 0;
+    for (int c = 0; c < channels; ++c)
+      column += columns[static_cast<std::size_t>(x) * channels + c];
+    mx += static_cast<Wide>(column) * (2LL * x - w2);
   }
 }
 
@@ -66,11 +99,15 @@ Moments image_moments(const cv::Mat& image) {
   Wide mx = 0;
   Wide my = 0;
   switch (image.depth()) {
-    case CV_8U:
-      accumulate_integer<unsigned char>(image, mass, mx, my);
+    case CV_8U:  // sums of at most 2^24 samples of 255 fit 32 bits
+      if (image.rows < (1 << 24) &&
+          static_cast<long long>(image.cols) * image.channels() < (1 << 24))
+        accumulate_columns<unsigned char, std::uint32_t>(image, mass, mx, my);
+      else
+        accumulate_columns<unsigned char, std::uint64_t>(image, mass, mx, my);
       break;
     case CV_16U:
-      accumulate_integer<unsigned short>(image, mass, mx, my);
+      accumulate_columns<unsigned short, std::uint64_t>(image, mass, mx, my);
       break;
     case CV_32F:
       accumulate_float(image, mass, mx, my);
