@@ -14,6 +14,12 @@
 # there, a profile of each format on 1 thread (the HDF5 file, the first shard), its time split
 # into image decode, turn, encode, scorer, file format (HDF5, TFRecord and protobuf) and the
 # rest (below).
+# Then the floor (build/bench/eq_dataset_floor, bench/dataset_floor.cpp) on 1 thread: for rlds
+# the same shards' PNG decode and encode alone (same codec and level), for hdf5 the same
+# hyperslabs read and written alone (same settings), timed around that work only, against
+# eq-dataset's whole processes of the table; medians of EQ_BENCH_RUNS runs each, alternating.
+# Then the PNG levels of --png-level on the first shard: bytes per image, the codec alone, and
+# eq-dataset rlds -j 1 (one run per level). Then, when perf is there, a profile (below).
 # EQ_BENCH_DEMOS (default 50) scales the input for a quick run; EQ_BENCH_WORK puts the work
 # folder (about 3 GB at full size) somewhere else than $TMPDIR.
 set -euo pipefail
@@ -26,7 +32,9 @@ py_runs=${EQ_BENCH_PY_RUNS:-1}
 demos=${EQ_BENCH_DEMOS:-50}
 steps_per_demo=150
 tool="$build/eq-dataset"
+floor="$build/bench/eq_dataset_floor"
 [ -x "$tool" ] || { echo "bench/dataset.sh: $tool is missing (build the eq-dataset target)" >&2; exit 2; }
+[ -x "$floor" ] || { echo "bench/dataset.sh: $floor is missing (build the eq_dataset_floor target)" >&2; exit 2; }
 for format in hdf5 rlds; do
   "$tool" --list-formats | grep -qx "$format" ||
     { echo "bench/dataset.sh: eq-dataset was built without $format" >&2; exit 2; }
@@ -90,6 +98,64 @@ for format in hdf5 rlds; do
       "$(rate "$steps" "$c_cpu")" "$(rate "$steps" "$p_cpu")" \
       "$(awk -v c="$c_cpu" -v p="$p_cpu" 'BEGIN {printf "%.1fx", p / c}')"
   done
+done
+
+# The floor: eq-dataset -j 1 and the floor program, alternating, EQ_BENCH_RUNS times each.
+# "WALL CPU" medians: eq-dataset's whole process (user + system), the floor's timed work.
+floor_against() {  # FORMAT: prints the row
+  local format=$1 i
+  : >"$work/eq.t"
+  : >"$work/floor.t"
+  for i in $(seq "$runs"); do
+    out=$(mktemp -d -p "$work")
+    TIMEFORMAT='%R %U %S'
+    if [ "$format" = hdf5 ]; then
+      { time "$tool" "${hdf5_args[@]}" -j 1 -O "$out" "$work/in/libero.hdf5" >/dev/null 2>"$work/err"; } 2>"$work/time" ||
+        { cat "$work/err" >&2; exit 1; }
+      "$floor" hdf5 -i obs/agentview_rgb -i obs/eye_in_hand_rgb "$work/in/libero.hdf5" "$out/floor.hdf5" >>"$work/floor.t"
+    else
+      { time "$tool" "${rlds_args[@]}" -j 1 -O "$out" "${shards[@]}" >/dev/null 2>"$work/err"; } 2>"$work/time" ||
+        { cat "$work/err" >&2; exit 1; }
+      "$floor" rlds -i steps/observation/image -i steps/observation/wrist_image "${shards[@]}" >>"$work/floor.t"
+    fi
+    rm -rf "$out"
+    awk '{printf "%s %.3f\n", $1, $2 + $3}' "$work/time" >>"$work/eq.t"
+  done
+  local e_wall e_cpu f_wall f_cpu
+  e_wall=$(cut -d' ' -f1 "$work/eq.t" | median)
+  e_cpu=$(cut -d' ' -f2 "$work/eq.t" | median)
+  f_wall=$(awk '{print $3}' "$work/floor.t" | median)
+  f_cpu=$(awk '{print $5}' "$work/floor.t" | median)
+  printf '%-16s %11s %11s %8s %11s %11s %8s\n' "$format, -j 1" \
+    "$(rate "$steps" "$e_wall")" "$(rate "$steps" "$f_wall")" \
+    "$(awk -v e="$e_wall" -v f="$f_wall" 'BEGIN {printf "%.2f", f / e}')" \
+    "$(rate "$steps" "$e_cpu")" "$(rate "$steps" "$f_cpu")" \
+    "$(awk -v e="$e_cpu" -v f="$f_cpu" 'BEGIN {printf "%.2f", f / e}')"
+}
+echo
+echo "The floor: rlds the shards' PNG decode + encode alone, hdf5 the steps' hyperslabs read and"
+echo "written alone (bench/dataset_floor.cpp, the timed work only), against eq-dataset's whole process"
+printf '%-16s %11s %11s %8s %11s %11s %8s\n' "job" "eq-dataset" "floor" "of floor" "eq-dataset" "floor" "of floor"
+printf '%-16s %11s %11s %8s %11s %11s %8s\n' "($steps steps)" "steps/s" "steps/s" "" "steps/cpu-s" "steps/cpu-s" ""
+floor_against hdf5
+floor_against rlds
+
+# --png-level on the first shard: the encoded size, the codec alone, eq-dataset -j 1.
+first_steps=$("$floor" rlds -i steps/observation/image "${shards[0]}" | cut -d' ' -f1)
+echo
+echo "--png-level on the first shard ($first_steps steps, 2 images a step of $((128 * 128 * 3)) bytes raw):"
+printf '%-6s %12s %8s %14s %14s %14s\n' "level" "bytes/image" "of raw" "codec steps/s" "codec st/cpu-s" "eq-dataset st/s"
+for level in 0 1 2 6 9; do
+  read -r n _ f_wall _ f_cpu _ bytes _ < <("$floor" rlds --png-level "$level" \
+    -i steps/observation/image -i steps/observation/wrist_image "${shards[0]}")
+  out=$(mktemp -d -p "$work")
+  TIMEFORMAT='%R'
+  { time "$tool" "${rlds_args[@]}" --png-level "$level" -j 1 -O "$out" "${shards[0]}" >/dev/null 2>"$work/err"; } 2>"$work/time" ||
+    { cat "$work/err" >&2; exit 1; }
+  rm -rf "$out"
+  printf '%-6s %12s %7s%% %14s %14s %14s\n' "$level" "$((bytes / (2 * n)))" \
+    "$(awk -v b="$bytes" -v n="$n" 'BEGIN {printf "%.1f", 100 * b / (2 * n * 128 * 128 * 3)}')" \
+    "$(rate "$n" "$f_wall")" "$(rate "$n" "$f_cpu")" "$(rate "$n" "$(cat "$work/time")")"
 done
 
 # Where the time goes: perf record with DWARF call graphs on 1 thread, and the inclusive share

@@ -13,8 +13,9 @@
 //       creating and the datasets' creation are untimed; the reads, the writes and the final
 //       flush are timed.
 //
-// Prints one line on stdout: "STEPS steps WALL s CPU s" (the timed work only; CPU is the
-// thread's CPU time, user and system, which load from other processes disturbs least).
+// Prints one line on stdout: "STEPS steps WALL s CPU s BYTES bytes" (the timed work only; CPU
+// is the thread's CPU time, user and system, which load from other processes disturbs least;
+// BYTES the encoded images' total, for rlds, or the hyperslabs', for hdf5).
 // Memory: one episode (rlds) or one step (hdf5) at a time. Errors: one line, exit 2.
 #include <hdf5.h>
 #include <time.h>
@@ -45,7 +46,9 @@ class Stopwatch {
     m_wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - m_wall0).count();
     m_cpu += cpu_seconds() - m_cpu0;
   }
-  void print(long steps) const { std::printf("%ld steps %.6f s %.6f s\n", steps, m_wall, m_cpu); }
+  void print(long steps, unsigned long long bytes) const {
+    std::printf("%ld steps %.6f s %.6f s %llu bytes\n", steps, m_wall, m_cpu, bytes);
+  }
 
  private:
   static double cpu_seconds() {
@@ -60,7 +63,8 @@ class Stopwatch {
 };
 
 long rlds_floor(const std::vector<std::string>& keys, int level,
-                const std::vector<std::string>& shards, Stopwatch& watch) {
+                const std::vector<std::string>& shards, Stopwatch& watch,
+                unsigned long long& total) {
   long steps = 0;
   std::string encoded;
   eq::io::WriteOptions options;
@@ -88,6 +92,7 @@ long rlds_floor(const std::vector<std::string>& keys, int level,
                                       bytes.size());
           const cv::Mat image = eq::io::decode_image(span, {}, reader.where()).image;
           eq::io::encode(image, options, encoded);
+          total += encoded.size();
         }
         ++steps;
       }
@@ -164,7 +169,7 @@ void floor_make_groups(hid_t file, const std::string& path) {
 }
 
 long hdf5_floor(const std::vector<std::string>& keys, const std::string& input,
-                const std::string& output, Stopwatch& watch) {
+                const std::string& output, Stopwatch& watch, unsigned long long& total) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const Hdf5Closer access{H5Pclose, H5Pcreate(H5P_FILE_ACCESS)};
   hdf5_ok(H5Pset_sieve_buf_size(access.id, 0), "setting the sieve buffer");
@@ -220,6 +225,7 @@ long hdf5_floor(const std::vector<std::string>& keys, const std::string& input,
         for (const hsize_t c : count)
           bytes *= static_cast<std::size_t>(c);
         buffer.resize(bytes);
+        total += bytes;
         const Hdf5Closer file_space{H5Sclose, H5Dget_space(set.from.id)};
         H5Sselect_hyperslab(file_space.id, H5S_SELECT_SET, start.data(), nullptr, count.data(),
                             nullptr);
@@ -253,19 +259,22 @@ int main(int argc, char** argv) {
   int level = 1;
   std::vector<std::string> shards;
   CLI::App* rlds = app.add_subcommand("rlds", "PNG decode and encode of the shards' images");
-  rlds->add_option("-i,--image", keys, "image feature")->required();
+  rlds->add_option("-i,--image", keys, "image feature")->required()->allow_extra_args(false);
   rlds->add_option("--png-level", level, "PNG level of the encoding (eq-dataset's default 1)");
   rlds->add_option("SHARD", shards, "TFRecord shards")->required();
   std::string input, output;
   CLI::App* hdf5 = app.add_subcommand("hdf5", "the steps' hyperslabs read and written");
-  hdf5->add_option("-i,--image", keys, "image dataset below a demo")->required();
+  hdf5->add_option("-i,--image", keys, "image dataset below a demo")
+      ->required()
+      ->allow_extra_args(false);
   hdf5->add_option("FILE", input, "HDF5 file")->required();
   hdf5->add_option("OUT", output, "the file to write")->required();
   return eq::app::run_tool(app, argc, argv, [&] {
     Stopwatch watch;
-    const long steps = rlds->parsed() ? rlds_floor(keys, level, shards, watch)
-                                      : hdf5_floor(keys, input, output, watch);
-    watch.print(steps);
+    unsigned long long bytes = 0;
+    const long steps = rlds->parsed() ? rlds_floor(keys, level, shards, watch, bytes)
+                                      : hdf5_floor(keys, input, output, watch, bytes);
+    watch.print(steps, bytes);
     return 0;
   });
 }
