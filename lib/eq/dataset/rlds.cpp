@@ -4,6 +4,7 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 #include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -218,13 +219,19 @@ class RldsShard {
 
   // The Example with its map entries in key order, so that a shard's bytes depend only on its
   // content (a run with -j 4, on another host, or resumed, writes the same bytes).
+  // The string is sized once (ByteSizeLong, which also caches the sizes the serialization
+  // uses): a growing string zero-filled and copied each episode of many megabytes again.
   static std::string serialize(const tensorflow::Example& example, const std::string& where) {
-    std::string bytes;
+    const std::size_t size = example.ByteSizeLong();
+    if (size > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw Error(where + ": the canonical episode is over 2 GiB, more than protobuf writes");
+    std::string bytes(size, '\0');
     {
-      google::protobuf::io::StringOutputStream stream(&bytes);
+      google::protobuf::io::ArrayOutputStream stream(bytes.data(), static_cast<int>(size));
       google::protobuf::io::CodedOutputStream coded(&stream);
       coded.SetSerializationDeterministic(true);
-      if (!example.SerializeToCodedStream(&coded))
+      example.SerializeWithCachedSizes(&coded);
+      if (coded.HadError() || static_cast<std::size_t>(coded.ByteCount()) != size)
         throw Error(where + ": the canonical episode cannot be serialized");
     }
     return bytes;
