@@ -149,8 +149,9 @@ class RldsShard {
         return std::nullopt;
       RldsStepTask task;
       task.step = next_step++;
+      // Moved, not copied: emit() puts the canonical image in its place.
       for (auto* list : images)
-        task.encoded.push_back(list->value(task.step));
+        task.encoded.push_back(std::move(*list->mutable_value(task.step)));
       if (!floats.empty()) {
         task.document = action::Json::object();
         for (const auto& f : floats) {
