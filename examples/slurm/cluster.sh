@@ -36,6 +36,7 @@ stop_daemons() {  # PIDFILE...
   for f in "$@"; do
     [ -s "$f" ] && p=$(cat "$f") && kill "$p" 2>/dev/null && pids+=("$p")
   done
+  [ "${#pids[@]}" -eq 0 ] && return 0
   for _ in $(seq 100); do
     for p in "${pids[@]}"; do
       kill -0 "$p" 2>/dev/null && break
