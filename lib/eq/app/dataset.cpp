@@ -39,6 +39,14 @@ void add_dataset_options(CLI::App& app, dataset::DatasetOptions& o,
   app.add_option("-j,--jobs", o.jobs, "worker threads for the steps of a file (0 = one per core)")
       ->capture_default_str()
       ->type_name("N");
+  app.add_option("--shard-index", o.shard_index,
+                 "work on shard I of --num-shards N of the files (sorted by name, dealt round "
+                 "robin), or 'slurm': this task's of a Slurm job array")
+      ->type_name("I|slurm");
+  app.add_option("--num-shards", o.num_shards,
+                 "the number of shards (with --shard-index slurm: the task IDs are the shards; "
+                 "default there: the array's task count)")
+      ->type_name("N");
   app.add_option("FILE", o.inputs, inputs_help)->required()->type_name("");
 }
 
@@ -56,6 +64,12 @@ int dataset_main(int argc, char** argv) {
       app.add_subcommand("rlds", "RLDS episodes in TFRecord shards (tf.train.Example)");
   add_dataset_options(*rlds_command, rlds,
                       "TFRecord shards (NAME-train.tfrecord-00000-of-00016 ...)");
+  rlds_command
+      ->add_option("--png-level", rlds.png_level,
+                   "PNG level of the canonical images: 1 libdeflate's fastest (default), 0 "
+                   "stored (fastest write, files of the raw size), 2-9 zlib's (smaller, slower)")
+      ->capture_default_str()
+      ->type_name("L");
   dataset::DatasetOptions hdf5;
   CLI::App* hdf5_command =
       app.add_subcommand("hdf5", "LIBERO and robomimic HDF5 files (data/demo_<i>/...)");

@@ -237,6 +237,51 @@ herr_t hdf5_visit_float_sets(hid_t, const char* name, const H5O_info_t* info, vo
   return 0;
 }
 
+// `json` (one JSON object as nlohmann's dump() writes it: no spaces) without its top-level
+// members whose text starts with one of `keys` ("\"step\":"). Strings, arrays and objects
+// inside it are skipped whole, so a nested member of the same name stays.
+std::string hdf5_without_members(const std::string& json, std::initializer_list<const char*> keys) {
+  std::string out;
+  out.reserve(json.size());
+  std::size_t i = 0;
+  int depth = 0;
+  bool in_string = false;
+  std::size_t member = std::string::npos;  // where the current top-level member begins
+  auto drop = [&](std::size_t begin) {
+    for (const char* key : keys) {
+      if (json.compare(begin, std::strlen(key), key) == 0)
+        return true;
+    }
+    return false;
+  };
+  for (; i < json.size(); ++i) {
+    const char c = json[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      if (++depth == 1)
+        member = i + 1;
+    } else if (c == '}' || c == ']' || (c == ',' && depth == 1)) {
+      if (depth == 1) {
+        // The member json[member, i) ends here (at ',' or the closing brace).
+        if (member < i && !drop(member))
+          out.append(out.empty() ? "{" : ",").append(json, member, i - member);
+        member = i + 1;
+      }
+      if (c != ',')
+        --depth;
+    }
+  }
+  return out.empty() ? "{}" : out + "}";
+}
+
 // One image dataset of a demo: T x H x W (x C) uint8, read from the input file's dataset and
 // written to the output file's.
 struct Hdf5ImageSet {
@@ -292,8 +337,8 @@ class Hdf5File {
         this->demo(in.get(), out.get(), demo, record_file, progress);
       hdf5_check(H5Fflush(out.get(), H5F_SCOPE_GLOBAL), "cannot write " + quote(output));
     }
-    out_file.commit();
-    record_file.commit();
+    commit_outputs(
+        m_options, output, [&] { out_file.commit(); }, record_file);
   }
 
  private:
@@ -356,6 +401,8 @@ class Hdf5File {
       } else if (kind == Hdf5CopyKind::descend) {
         Hdf5Id from(H5Gopen2(in, name.c_str(), H5P_DEFAULT), H5Gclose);
         Hdf5Id properties(from.valid() ? H5Gget_create_plist(from.get()) : -1, H5Pclose);
+        if (properties.valid())
+          H5Pset_obj_track_times(properties.get(), false);  // the same bytes at every run
         Hdf5Id to(properties.valid()
                       ? H5Gcreate2(out, name.c_str(), H5P_DEFAULT, properties.get(), H5P_DEFAULT)
                       : -1,
@@ -369,6 +416,8 @@ class Hdf5File {
         Hdf5Id type(from.valid() ? H5Dget_type(from.get()) : -1, H5Tclose);
         Hdf5Id space(from.valid() ? H5Dget_space(from.get()) : -1, H5Sclose);
         Hdf5Id properties(from.valid() ? H5Dget_create_plist(from.get()) : -1, H5Pclose);
+        if (properties.valid())
+          H5Pset_obj_track_times(properties.get(), false);  // the same bytes at every run
         Hdf5Id to(type.valid() && space.valid() && properties.valid()
                       ? H5Dcreate2(out, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
                                    properties.get(), H5P_DEFAULT)
@@ -531,10 +580,12 @@ class Hdf5File {
       if (!floats.sets.empty())
         result.document = m_canonicalizer.map_step(task.document, record, at);
       nlohmann::json line = to_json(record);
-      result.record = line.dump();
       line["demo"] = path.substr(5);
       line["step"] = task.step;
-      result.line = line.dump() + "\n";
+      result.line = line.dump();
+      // The record alone is the line without the two members (one dump, not two).
+      result.record = hdf5_without_members(result.line, {"\"demo\":", "\"step\":"});
+      result.line += '\n';
       return result;
     };
     const std::function<void(Hdf5StepResult&)> emit = [&](Hdf5StepResult& result) {
@@ -596,8 +647,10 @@ class Hdf5File {
     H5Tset_cset(type.get(), H5T_CSET_UTF8);
     const hsize_t count = lines.size();
     Hdf5Id space(H5Screate_simple(1, &count, nullptr), H5Sclose);
+    Hdf5Id properties(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_obj_track_times(properties.get(), false);  // the same bytes at every run
     Hdf5Id dataset(H5Dcreate2(group, "eq_transforms", type.get(), space.get(), H5P_DEFAULT,
-                              H5P_DEFAULT, H5P_DEFAULT),
+                              properties.get(), H5P_DEFAULT),
                    H5Dclose);
     std::vector<const char*> pointers;
     for (const auto& line : lines)

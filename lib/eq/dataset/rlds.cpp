@@ -4,6 +4,7 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 #include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -94,8 +95,8 @@ class RldsShard {
       episode(example, reader.where(), reader.index(), record_file, progress);
       writer.write(serialize(example, reader.where()));
     }
-    writer.commit();
-    record_file.commit();
+    commit_outputs(
+        m_options, output, [&] { writer.commit(); }, record_file);
   }
 
  private:
@@ -148,8 +149,9 @@ class RldsShard {
         return std::nullopt;
       RldsStepTask task;
       task.step = next_step++;
+      // Moved, not copied: emit() puts the canonical image in its place.
       for (auto* list : images)
-        task.encoded.push_back(list->value(task.step));
+        task.encoded.push_back(std::move(*list->mutable_value(task.step)));
       if (!floats.empty()) {
         task.document = action::Json::object();
         for (const auto& f : floats) {
@@ -178,8 +180,11 @@ class RldsShard {
       const TransformRecord record =
           m_canonicalizer.canonicalize(decoded, m_options.images, worker, at);
       RldsStepResult result;
+      io::WriteOptions png;
+      png.format = io::Format::png;
+      png.png_level = m_options.png_level;
       for (const auto& image : decoded)
-        result.encoded.push_back(io::encode(image, {io::Format::png}));
+        result.encoded.push_back(io::encode(image, png));
       if (!floats.empty())
         result.document = m_canonicalizer.map_step(task.document, record, at);
       nlohmann::json line = to_json(record);
@@ -215,13 +220,19 @@ class RldsShard {
 
   // The Example with its map entries in key order, so that a shard's bytes depend only on its
   // content (a run with -j 4, on another host, or resumed, writes the same bytes).
+  // The string is sized once (ByteSizeLong, which also caches the sizes the serialization
+  // uses): a growing string zero-filled and copied each episode of many megabytes again.
   static std::string serialize(const tensorflow::Example& example, const std::string& where) {
-    std::string bytes;
+    const std::size_t size = example.ByteSizeLong();
+    if (size > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw Error(where + ": the canonical episode is over 2 GiB, more than protobuf writes");
+    std::string bytes(size, '\0');
     {
-      google::protobuf::io::StringOutputStream stream(&bytes);
+      google::protobuf::io::ArrayOutputStream stream(bytes.data(), static_cast<int>(size));
       google::protobuf::io::CodedOutputStream coded(&stream);
       coded.SetSerializationDeterministic(true);
-      if (!example.SerializeToCodedStream(&coded))
+      example.SerializeWithCachedSizes(&coded);
+      if (coded.HadError() || static_cast<std::size_t>(coded.ByteCount()) != size)
         throw Error(where + ": the canonical episode cannot be serialized");
     }
     return bytes;
@@ -324,7 +335,8 @@ int run_rlds(const DatasetOptions& options) {
                          "the images of the listed features, canonical and PNG-encoded; the float "
                          "features the action schema names, in the canonical frame; nothing else",
                          {"dataset_info.json", "features.json"},
-                         rlds_compare_shards};
+                         rlds_compare_shards,
+                         {{"png_level", options.png_level}}};
   return run_format(options, format, [&](const StepCanonicalizer& canonicalizer, int threads) {
     auto shard = std::make_shared<RldsShard>(options, canonicalizer, threads);
     return FileWork(
