@@ -289,6 +289,9 @@ if(EQ_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# The MuJoCo tabletop of examples/sim, when MuJoCo and EGL are found (its CMakeLists.txt).
+add_subdirectory(examples/sim)
+
 if(EQ_FUZZ AND EXISTS "${CMAKE_SOURCE_DIR}/tests/fuzz/CMakeLists.txt")
   add_subdirectory(tests/fuzz)
 endif()

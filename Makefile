@@ -4,6 +4,8 @@
 #   make demo       set up, build the tools and plug-ins only (no tests), run the main example:
 #                   a policy wrapped by eq-tools, the benchmark at its small size (minutes)
 #   make demo-full  the same with the benchmark at full size (1, 10, 100 demonstrations)
+#   make demo-sim   a learned policy in a MuJoCo tabletop, closed loop, raw against wrapped
+#                   (examples/sim; small: minutes); demo-sim-full the whole table
 #   make install    install the tools, plug-ins and man pages (PREFIX=/usr/local)
 #   make bench      run the benchmarks under bench/
 #   make format     clang-format every C++ file
@@ -20,7 +22,7 @@ FUZZ_SECONDS ?= 30
 # tolerated the status.
 SANITIZER_LOGS = $(CURDIR)/build-asan/sanitizer
 
-.PHONY: all setup setup-test configure tools check demo demo-full install bench format sanitize fuzz clean
+.PHONY: all setup setup-test configure tools check demo demo-full demo-sim demo-sim-full install bench format sanitize fuzz clean
 
 all: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -55,6 +57,18 @@ demo: setup
 demo-full: setup
 	$(MAKE) tools
 	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/pickplace/benchmark.py
+
+# The tabletop is built only when MuJoCo and EGL are found: setup installs them (build list),
+# with torch, websockets and msgpack for its policy and the eq-serve row (run list).
+demo-sim: setup
+	$(MAKE) tools
+	@test -x $(BUILD)/tabletop || { echo "make demo-sim: the tabletop was not built (see cmake's examples/sim line)" >&2; exit 2; }
+	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/sim/benchmark.py --small
+
+demo-sim-full: setup
+	$(MAKE) tools
+	@test -x $(BUILD)/tabletop || { echo "make demo-sim-full: the tabletop was not built (see cmake's examples/sim line)" >&2; exit 2; }
+	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/sim/benchmark.py
 
 install: all
 	cmake --install $(BUILD)
