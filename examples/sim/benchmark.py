@@ -326,9 +326,11 @@ class Bench:
                         p.wait()
         episodes = read_episodes(run_folder)
         log = os.path.join(folder, "serve-log")
+        # The executed actions in eq-serve's log are float32, as the client got them: up to
+        # 8e-6 px from the doubles the canonical ones map to (eq-check's default: 1e-6).
         p = subprocess.run([tool("eq-check"), "runs", *m.canon_options(), "-s",
-                            os.path.join(log, "schema.json"), "--json",
-                            os.path.join(log, "steps.jsonl")], capture_output=True)
+                            os.path.join(log, "schema.json"), "--pixel-tolerance", "1e-4",
+                            "--json", os.path.join(log, "steps.jsonl")], capture_output=True)
         return {"folder": folder, "success": [e["success"] for e in episodes],
                 "faults": sum(e["fault"] is not None for e in episodes), "seconds": seconds,
                 "audit": {"status": p.returncode, "pass": p.returncode == 0},
