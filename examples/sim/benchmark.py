@@ -2,8 +2,8 @@
 """benchmark.py: a learned pick-and-place policy in MuJoCo, in closed loop, raw and wrapped.
 
     benchmark.py [--small] [--out DIR] [--tests N] [--demos 1,10,100] [--groups C4,C8,C16]
-                 [--scorers moments,fitted] [--steps S] [--angle-tests K] [--jobs J]
-                 [--no-serve] [--gcnn]
+                 [--steps S] [--angle-tests K] [--jobs J]
+                 [--scorers moments,fitted,gcnn] [--no-serve]
 
 The paper's experiment on the tabletop of this folder (README.md): the scripted expert writes
 demonstrations of upright scenes (the layout turned within +-10 degrees); policy.py, a small
@@ -21,8 +21,10 @@ some placements fail that geometry would pass, and it bounds every row. Methods:
                  eq-canon -t FIFO | policy.py act | eq-uncanon -t FIFO inside the loop (tabletop
                  run --canon), with the built-in moments scorer or a scorer eq-fit fitted on
                  upright scenes (fitted); C8 and C16 with --disk-mask
-  gcnn-GROUP     (--gcnn) the G-CNN canonicalizer of eq-fit's network training (issue 27): a
-                 separate step, left out until eq-fit has it
+  gcnn-GROUP     the G-CNN canonicalizer of eq-fit's network training (issue 27: eq-fit
+                 --network gcnn, run with -m torchscript:MODEL.pt), fitted on the same upright
+                 scenes: a separate step, left out (with a line saying so) while eq-fit has no
+                 --network
   ROW via eq-serve  the best wrapped row at 10 demonstrations (or the small run's one), with the
                  policy served over openpi's websocket protocol (policy.py serve-openpi) behind
                  eq-serve -p openpi, the environment as its client (openpi_client.py): it must
@@ -49,6 +51,7 @@ import importlib.util
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -207,6 +210,16 @@ class Bench:
         self.timings["eq-fit " + group] = time.monotonic() - start
         return ["-m", "fitted:" + model]
 
+    def fit_gcnn(self, group, stream):
+        """The G-CNN canonicalizer of eq-fit's network training (issue 27), on the same upright
+        frames: a TorchScript model for -m torchscript:."""
+        model = self.path("scorer-gcnn-%s.pt" % group)
+        start = time.monotonic()
+        run([tool("eq-fit"), "--network", "gcnn", *orbit_args(group), "--model", model, "-"],
+            stdin=stream)
+        self.timings["eq-fit --network gcnn " + group] = time.monotonic() - start
+        return ["-m", "torchscript:" + model]
+
     # -- training -----------------------------------------------------------------------------
 
     def training_records(self, m, n, demos):
@@ -253,24 +266,25 @@ class Bench:
         run(argv)
         seconds = time.monotonic() - start
         episodes = read_episodes(folder)
-        audit = self.audit(m, folder) if m.wrapped else None
+        audit = self.audit(m, folder, executed_steps(episodes)) if m.wrapped else None
         return {"folder": folder, "success": [e["success"] for e in episodes],
                 "faults": sum(e["fault"] is not None for e in episodes), "seconds": seconds,
                 "audit": audit, "episodes": episodes}
 
-    def audit(self, m, folder):
-        """eq-check runs on the run's step logs: 'pass', or what it said."""
+    def audit(self, m, folder, steps):
+        """eq-check runs on the run's step logs (which must hold every executed step)."""
         log = os.path.join(folder, "log")
-        steps = b"".join(open(os.path.join(log, f), "rb").read()
-                         for f in sorted(os.listdir(log)) if f.endswith(".jsonl"))
+        logs = b"".join(open(os.path.join(log, f), "rb").read()
+                        for f in sorted(os.listdir(log)) if f.endswith(".jsonl"))
         p = subprocess.run([tool("eq-check"), "runs", *m.canon_options(), "-s", self.schema_path,
-                            "--root", log, "--json", "-"], input=steps, capture_output=True)
+                            "--root", log, "--json", "-"], input=logs, capture_output=True)
         try:
             report = json.loads(p.stdout.decode().strip().splitlines()[-1])
         except (ValueError, IndexError):
             report = {}
-        return {"status": p.returncode, "pass": p.returncode == 0 and report.get("pass", False),
-                "records": steps.count(b"\n"),
+        records = logs.count(b"\n")
+        return {"status": p.returncode, "records": records, "steps": steps,
+                "pass": p.returncode == 0 and report.get("pass", False) and records == steps > 0,
                 "flagged": len(report.get("flagged", [])) if isinstance(report, dict) else None}
 
     def serve_row(self, m, model, scenes, tag):
@@ -299,15 +313,12 @@ class Bench:
                                       "-s", serve_schema],
                                      stderr=open(proxy_err, "wb"), start_new_session=True)
             proxy_port = None
-            while proxy_port is None:
+            while proxy_port is None:  # "eq-serve: openpi proxy listening on ws://HOST:PORT ..."
                 if proxy.poll() is not None or time.monotonic() > deadline:
                     raise SystemExit("benchmark.py: eq-serve did not start: %s"
                                      % open(proxy_err).read()[-500:])
-                for line in open(proxy_err).read().splitlines():
-                    words = line.replace(",", " ").split()
-                    for w in words:
-                        if w.startswith(("127.0.0.1:", "http://127.0.0.1:", "ws://127.0.0.1:")):
-                            proxy_port = w.rsplit(":", 1)[1].strip("/")
+                found = re.search(r"listening on ws://127\.0\.0\.1:(\d+)", open(proxy_err).read())
+                proxy_port = found.group(1) if found else None
                 time.sleep(0.1)
             run_folder = os.path.join(folder, "run")
             start = time.monotonic()
@@ -326,6 +337,8 @@ class Bench:
                         p.wait()
         episodes = read_episodes(run_folder)
         log = os.path.join(folder, "serve-log")
+        steps = executed_steps(episodes)
+        logged = count_lines(os.path.join(log, "steps.jsonl"))
         # The executed actions in eq-serve's log are float32, as the client got them: up to
         # 8e-6 px from the doubles the canonical ones map to (eq-check's default: 1e-6).
         p = subprocess.run([tool("eq-check"), "runs", *m.canon_options(), "-s",
@@ -333,8 +346,30 @@ class Bench:
                             "--json", os.path.join(log, "steps.jsonl")], capture_output=True)
         return {"folder": folder, "success": [e["success"] for e in episodes],
                 "faults": sum(e["fault"] is not None for e in episodes), "seconds": seconds,
-                "audit": {"status": p.returncode, "pass": p.returncode == 0},
+                "audit": {"status": p.returncode, "records": logged, "steps": steps,
+                          "pass": p.returncode == 0 and logged == steps > 0},
                 "episodes": episodes}
+
+
+def gcnn_available():
+    """Whether eq-fit trains networks (--network gcnn, issue 27) and the TorchScript plug-in
+    that runs them is there."""
+    p = subprocess.run([tool("eq-fit"), "--help"], capture_output=True, text=True)
+    return "--network" in p.stdout
+
+
+def executed_steps(episodes):
+    """Actions the environment executed: every action of an episode without a fault, all but
+    the last of one with a fault (the step that failed executed nothing)."""
+    return sum(e["actions"] - (e["fault"] is not None) for e in episodes)
+
+
+def count_lines(path):
+    try:
+        with open(path, "rb") as f:
+            return sum(1 for line in f if line.strip())
+    except OSError:
+        return 0
 
 
 def read_episodes(folder):
@@ -375,15 +410,14 @@ def main():
     ap.add_argument("--tests", type=int, help="episodes per test set (100; 30 --small)")
     ap.add_argument("--demos", help="demonstration counts (1,10,100; 10 --small)")
     ap.add_argument("--groups", help="C4,C8,C16 (C4,C16 --small)")
-    ap.add_argument("--scorers", default="moments,fitted")
+    ap.add_argument("--scorers", default="moments,fitted,gcnn",
+                    help="moments, fitted, gcnn (the last when eq-fit has --network)")
     ap.add_argument("--upright", type=int, help="scenes eq-fit learns from (300; 120 --small)")
     ap.add_argument("--steps", type=int, default=300, help="training steps per model")
     ap.add_argument("--angle-tests", type=int, help="scenes per sweep angle, 0 for none")
     ap.add_argument("--angle-step", type=int, help="degrees between sweep angles")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--no-serve", action="store_true", help="leave out the eq-serve row")
-    ap.add_argument("--gcnn", action="store_true",
-                    help="the G-CNN rows (needs eq-fit's network training, issue 27)")
     args = ap.parse_args()
     preset = PRESETS["small" if args.small else "full"]
     for k, v in preset.items():
@@ -410,13 +444,18 @@ def main():
     scorers = {}
     if "moments" in scorer_names:
         scorers["moments"] = {g: ["-m", "moments"] for g in groups}
+    upright = b.upright_frames() if {"fitted", "gcnn"} & set(scorer_names) else None
     if "fitted" in scorer_names:
-        upright = b.upright_frames()
         fits = {g: b.pool.submit(b.fit, g, upright) for g in groups}
         scorers["fitted"] = {g: fits[g].result() for g in groups}
-    if args.gcnn:
-        raise SystemExit("benchmark.py: --gcnn: eq-fit has no network training yet (issue 27); "
-                         "the G-CNN rows are added when it lands")
+    # The G-CNN rows: a separate step, for eq-fit's network training (issue 27) when it is there.
+    if "gcnn" in scorer_names:
+        if gcnn_available():
+            fits = {g: b.pool.submit(b.fit_gcnn, g, upright) for g in groups}
+            scorers["gcnn"] = {g: fits[g].result() for g in groups}
+        else:
+            print("(the G-CNN rows are left out: this eq-fit has no --network gcnn, the network "
+                  "training of issue 27)", flush=True)
 
     methods = [Method("raw"), Method("augmented", augment=True)]
     methods += [Method("%s-%s" % (s, g), g, scorers[s][g]) for s in scorers for g in groups]

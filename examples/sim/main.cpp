@@ -374,8 +374,10 @@ int cmd_run(const RunOptions& o) {
       try {
         action = parse_action(answer.answer, table);
       } catch (const std::invalid_argument& err) {
+        link.drop(answer);
         fault = context + ": the policy answered " + shown(answer.answer) +
-                ", which is not an action: " + err.what() + "; the episode fails";
+                ", which is not an action: " + err.what() + "; the episode fails" +
+                (link.wrapped() ? " and the pipeline is restarted" : "");
         break;
       }
       std::string executed = answer.answer;

@@ -172,6 +172,11 @@ std::string PolicyLink::map_back(const Exchange& exchange, const std::string& co
   }
 }
 
+void PolicyLink::drop(const Exchange&) {
+  if (wrapped())
+    stop();
+}
+
 void PolicyLink::finish() {
   if (!m_process)
     return;

@@ -58,8 +58,12 @@ class PolicyLink {
   // after which the processes are gone (restarted by the next call). `context` names the step.
   Exchange step(const std::string& frame, const std::string& context);
   // Wrapped: the executed action, the canonical answer mapped back by eq-uncanon with its
-  // record. A step whose answer is not sent here (not an action) leaves the streams in step.
+  // record.
   std::string map_back(const Exchange& exchange, const std::string& context);
+  // Wrapped: the step's answer is not sent on (it is not an action). The processes are
+  // restarted at the next step, so that the policy's frames and eq-uncanon's actions (and a
+  // frame number the policy echoes, eq(7)) start again together.
+  void drop(const Exchange& exchange);
   // Closes the command's input and waits for it to end cleanly. Throws eq::Error.
   void finish();
   // Starts so far (1 after the first step, one more per restart).

@@ -3,6 +3,7 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -35,6 +36,9 @@ EGLDisplay surfaceless_display() {
 
 Renderer::Renderer(const mjModel* model, int width, int height)
     : m_model(model), m_width(width), m_height(height) {
+  // llvmpipe renders a 96 x 96 frame fastest on one thread (its default is one per core, which
+  // only adds hand-offs at this size and competes with the physics and the policy).
+  setenv("LP_NUM_THREADS", "1", 0);
   EGLDisplay display = surfaceless_display();
   EGLint major = 0, minor = 0;
   if (!eglInitialize(display, &major, &minor))

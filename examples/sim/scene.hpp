@@ -42,7 +42,7 @@ inline constexpr double kPadHeight = 0.001;        // pads stand 1 mm above the 
 // Sampling: the layout's yaws lie in [-kLayoutYaw, kLayoutYaw]; every object's origin within
 // kPlacementRadius of the centre (so the whole L stays inside the camera's inscribed disk
 // under any turn); objects kept kGap apart.
-inline constexpr double kLayoutYaw = 40.0 * kPi / 180.0;
+inline constexpr double kLayoutYaw = 25.0 * kPi / 180.0;
 inline constexpr double kPlacementRadius = 0.12;
 inline constexpr double kGap = 0.012;
 

@@ -12,7 +12,7 @@ namespace sim {
 namespace {
 
 constexpr double kTravelZ = 0.10;  // the gripper's height between moves
-constexpr double kTimestep = 0.002;
+constexpr double kTimestep = 0.004;
 
 const char* const kBlockRgba[kBlocks] = {"0.85 0.16 0.12 1", "0.14 0.30 0.86 1"};
 const char* const kPadRgba[kBlocks] = {"0.96 0.66 0.60 1", "0.62 0.74 0.96 1"};

@@ -61,7 +61,9 @@ for n in range(5):
     base = np.asarray(Image.open("%s/quarters/s%d-0.png" % (tmp, n)))
     assert base.shape == (96, 96, 4) and base.dtype == np.uint8, base.shape
     assert np.array_equal(frames[n], base), "the PNG stream differs from the files"
-    assert set(np.unique(base[..., 3])) >= {0, 2, 60}, "heights: table 0, pad 2, block 60"
+    heights = set(np.unique(base[..., 3]).tolist())
+    # The table 0, a pad 2, a block's top 60 (59: resting 0.5 mm deep in the soft contact).
+    assert {0, 2} <= heights and heights & {59, 60}, heights
     for k in (1, 2, 3):
         turned = np.asarray(Image.open("%s/quarters/s%d-%d.png" % (tmp, n, k)))
         differ = int((np.rot90(base, k) != turned).any(axis=2).sum())
@@ -90,7 +92,7 @@ for line in open(folder + "/demos.jsonl"):
     image = np.asarray(Image.open("%s/%s" % (folder, r["image"]))).astype(int)
     x, y = (int(round(v)) for v in r["action"]["pick"])
     colour = red if r["step"] == 1 else blue
-    assert image[y, x, 3] == 60, ("the pick is not on a block's top", r)
+    assert image[y, x, 3] in (59, 60), ("the pick is not on a block's top", r)
     assert np.abs(image[y, x, :3] - colour).max() <= 3, ("the pick is not on the right block",
                                                          r, image[y, x])
 PY

@@ -57,7 +57,7 @@ check_run extra 0 2 "two lines"
 # Wrapped: the same faults behind eq-canon | policy | eq-uncanon.
 wrap=(--canon "-g C4 -m moments" --schema "$tmp/schema.json" --eq-bin "$EQ_BIN")
 status_of "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/wgarbage" --timeout 10 "${wrap[@]}" -- "$python" "$fake" --garbage-at 2 --once "$tmp/wgarbage.once"
-check_run wgarbage 0 1 "answered 'this is not an action', which is not an action"
+check_run wgarbage 0 2 "answered 'this is not an action', which is not an action"
 status_of "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/wcrash" --timeout 10 "${wrap[@]}" -- "$python" "$fake" --crash-at 5 --once "$tmp/wcrash.once"
 check_run wcrash 1 2 "closed its standard output\|exited"
 status_of "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/whang" --timeout 2 "${wrap[@]}" -- "$python" "$fake" --sleep-at 1:60 --once "$tmp/whang.once"
