@@ -78,7 +78,7 @@ bench: all
 	bash bench/run.sh $(BUILD)
 
 format:
-	find lib tools tests bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
+	find lib tools tests bench examples/sim -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
 
 sanitize: setup-test
 	$(MAKE) all BUILD=build-asan CMAKE_FLAGS="-DEQ_SANITIZE=ON -DEQ_WERROR=ON -DEQ_BUILD_BENCH=OFF \

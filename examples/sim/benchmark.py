@@ -20,7 +20,8 @@ some placements fail that geometry would pass, and it bounds every row. Methods:
   SCORER-GROUP   trained on the demonstrations canonicalized by eq-canon --records, run as
                  eq-canon -t FIFO | policy.py act | eq-uncanon -t FIFO inside the loop (tabletop
                  run --canon), with the built-in moments scorer or a scorer eq-fit fitted on
-                 upright scenes (fitted); C8 and C16 with --disk-mask
+                 upright scenes (fitted: every frame of the expert's episodes of 1000 upright
+                 scenes, --upright); C8 and C16 with --disk-mask
   gcnn-GROUP     the G-CNN canonicalizer of eq-fit's network training (issue 27: eq-fit
                  --network gcnn, run with -m torchscript:MODEL.pt), fitted on the same upright
                  scenes: a separate step, left out (with a line saying so) while eq-fit has no
@@ -73,9 +74,9 @@ SERVE_SCHEMA = {"fields": [{"path": "/actions/*", "type": "pixel_point", "slice"
                            {"path": "/actions/*", "type": "pixel_point", "slice": [2, 4]}]}
 SEEDS = {"demos": 1, "tests": 2, "upright": 3, "angles": 4}
 TEST_SETS = ["seen", "unseen-90", "unseen-any"]
-PRESETS = {"small": {"tests": 30, "demos": "10", "groups": "C4,C16", "upright": 120,
+PRESETS = {"small": {"tests": 30, "demos": "10", "groups": "C4,C16", "upright": 1000,
                      "angle_tests": 4, "angle_step": 30},
-           "full": {"tests": 100, "demos": "1,10,100", "groups": "C4,C8,C16", "upright": 300,
+           "full": {"tests": 100, "demos": "1,10,100", "groups": "C4,C8,C16", "upright": 1000,
                     "angle_tests": 10, "angle_step": 15}}
 
 
@@ -200,8 +201,14 @@ class Bench:
         return sets, oks
 
     def upright_frames(self):
+        """What the fitted canonicalizers learn from: the frames the policy is shown in upright
+        scenes, every step of the expert's episodes (a block already on its pad too), as one
+        PNG stream."""
         scenes = self.scenes("upright", SEEDS["upright"], self.args.upright, "seen")
-        return run([self.tabletop, "render", "--scenes", scenes])
+        folder, _ = self.expert(scenes, "upright", demos=True)
+        with open(os.path.join(folder, "demos.jsonl")) as f:
+            images = [json.loads(line)["image"] for line in f]
+        return b"".join(open(os.path.join(folder, name), "rb").read() for name in images)
 
     def fit(self, group, stream):
         model = self.path("scorer-%s.json" % group)
@@ -388,7 +395,7 @@ def fmt(c):
 def contact_sheet(rows, path):
     """Rows of episodes: for each, the first and the last frame of the raw run and of the
     wrapped run, captioned with the outcome."""
-    scale, cellw = 2, 96 * 2
+    cellw = 96 * 2
     img = Image.new("RGB", (cellw * 4 + 30, (cellw + 18) * len(rows) + 22), "white")
     d = ImageDraw.Draw(img)
     for j, title in enumerate(["raw: first", "raw: last", "wrapped: first", "wrapped: last"]):
@@ -412,7 +419,7 @@ def main():
     ap.add_argument("--groups", help="C4,C8,C16 (C4,C16 --small)")
     ap.add_argument("--scorers", default="moments,fitted,gcnn",
                     help="moments, fitted, gcnn (the last when eq-fit has --network)")
-    ap.add_argument("--upright", type=int, help="scenes eq-fit learns from (300; 120 --small)")
+    ap.add_argument("--upright", type=int, help="upright scenes whose expert frames eq-fit learns from (1000)")
     ap.add_argument("--steps", type=int, default=300, help="training steps per model")
     ap.add_argument("--angle-tests", type=int, help="scenes per sweep angle, 0 for none")
     ap.add_argument("--angle-step", type=int, help="degrees between sweep angles")

@@ -22,7 +22,6 @@ Exits 0 at the end of its input.
 
 import argparse
 import asyncio
-import json
 import os
 import sys
 import time

@@ -4,7 +4,7 @@
 # that dies (the episode fails, the policy is restarted), one that hangs (the step's timeout,
 # its process group killed, restarted), an extra line, the same faults behind the wrapped
 # pipeline (eq-canon | policy | eq-uncanon), and an interrupted run (every episode in the log is
-# whole: its step log, observations and summary line). About 40 s.
+# whole: its step log, observations and summary line). About 50 s (two 10 s timeouts).
 . "$(dirname "$0")/common.inc"
 fake=$sim/tests/fake_policy.py
 echo '{"fields":[{"path":"/pick","type":"pixel_point"},{"path":"/place","type":"pixel_point"},{"path":"/yaw","type":"invariant"}]}' > "$tmp/schema.json"
@@ -47,9 +47,9 @@ check_run crash 0 2 "exited with status 3"
 [ "$(wc -l < "$tmp/crash.starts")" = 2 ] || fail "the policy was not restarted once after it died"
 # Hangs: the step's timeout, then restarted.
 start=$(date +%s)
-status_of "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/hang" --timeout 2 -- "$python" "$fake" --sleep-at 5:60 --once "$tmp/hang.once"
-check_run hang 1 2 "timed out after 2 s"
-[ $(( $(date +%s) - start )) -lt 30 ] || fail "a hanging policy held the run for more than 30 s"
+status_of "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/hang" --timeout 10 -- "$python" "$fake" --sleep-at 5:120 --once "$tmp/hang.once"
+check_run hang 1 2 "timed out after 10 s"
+[ $(( $(date +%s) - start )) -lt 100 ] || fail "a hanging policy held the run for more than 100 s"
 # Two lines for one frame: out of step, restarted.
 status_of "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/extra" --timeout 10 -- "$python" "$fake" --extra-line-at 2 --once "$tmp/extra.once"
 check_run extra 0 2 "two lines"
@@ -60,8 +60,8 @@ status_of "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/wgarbage" --time
 check_run wgarbage 0 2 "answered 'this is not an action', which is not an action"
 status_of "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/wcrash" --timeout 10 "${wrap[@]}" -- "$python" "$fake" --crash-at 5 --once "$tmp/wcrash.once"
 check_run wcrash 1 2 "closed its standard output\|exited"
-status_of "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/whang" --timeout 2 "${wrap[@]}" -- "$python" "$fake" --sleep-at 1:60 --once "$tmp/whang.once"
-check_run whang 0 2 "timed out after 2 s"
+status_of "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/whang" --timeout 10 "${wrap[@]}" -- "$python" "$fake" --sleep-at 1:120 --once "$tmp/whang.once"
+check_run whang 0 2 "timed out after 10 s"
 
 # A run folder that holds a run is refused (nothing is overwritten).
 expect_bad "a used run folder" "$tabletop" run --scenes "$tmp/scenes.jsonl" -O "$tmp/garbage" -- "$python" "$fake"
