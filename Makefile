@@ -26,7 +26,7 @@ SANITIZER_LOGS = $(CURDIR)/build-asan/sanitizer
 # "Torch" or "torch" in its CTest name (TorchScriptScorerTest.*, cli.eq-score_torchscript, ...).
 SANITIZE_EXCLUDE = [Tt]orch
 
-.PHONY: all setup setup-test configure tools check demo demo-full demo-sim demo-sim-full install bench format sanitize fuzz clean
+.PHONY: all setup setup-test setup-sim configure tools check demo demo-full demo-sim demo-sim-full install bench format sanitize fuzz clean
 
 all: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -64,14 +64,17 @@ demo-full: setup
 	$(MAKE) tools
 	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/pickplace/benchmark.py
 
-# The tabletop is built only when MuJoCo and EGL are found: setup installs them (build list),
-# with torch, websockets and msgpack for its policy and the eq-serve row (run list).
-demo-sim: setup
+# The tabletop is built only when MuJoCo and EGL are found: setup-deps --sim installs them, with
+# torch, websockets and msgpack for its policy and the eq-serve row (make demo does not need them).
+setup-sim:
+	scripts/setup-deps --sim
+
+demo-sim: setup-sim
 	$(MAKE) tools
 	@test -x $(BUILD)/tabletop || { echo "make demo-sim: the tabletop was not built (see cmake's examples/sim line)" >&2; exit 2; }
 	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/sim/benchmark.py --small
 
-demo-sim-full: setup
+demo-sim-full: setup-sim
 	$(MAKE) tools
 	@test -x $(BUILD)/tabletop || { echo "make demo-sim-full: the tabletop was not built (see cmake's examples/sim line)" >&2; exit 2; }
 	EQ_BIN="$(CURDIR)/$(BUILD)" /usr/bin/python3 examples/sim/benchmark.py
