@@ -142,7 +142,9 @@ set(EQ_TORCH AUTO CACHE STRING "Build the TorchScript plug-in: AUTO (when libtor
 if(NOT EQ_TORCH STREQUAL "OFF" AND NOT EQ_SANITIZE)
   find_package(Torch QUIET)
   if(Torch_FOUND)
-    add_library(eq_torch MODULE lib/eq/plugin/eq_torch.cpp)
+    # lib/eq/plugin/torch/: the networks eq_torch_train builds and its training loop.
+    file(GLOB EQ_TORCH_SOURCES CONFIGURE_DEPENDS lib/eq/plugin/torch/*.cpp)
+    add_library(eq_torch MODULE lib/eq/plugin/eq_torch.cpp ${EQ_TORCH_SOURCES})
     set_target_properties(eq_torch PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/plugins")
     target_include_directories(eq_torch PRIVATE lib)
     # libtorch's headers are not -Wshadow/-Wconversion clean: they are system headers here.

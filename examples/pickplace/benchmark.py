@@ -2,7 +2,7 @@
 """benchmark.py: does wrapping a few-demonstration policy in eq-tools make it work on turned scenes?
 
     benchmark.py [--small] [--out DIR] [--tests N] [--demos 1,10,100] [--groups C4,C8,C16]
-                 [--upright N] [--angle-tests K] [--jobs J]
+                 [--upright N] [--angle-tests K] [--epochs E] [--jobs J]
 
 Generates the task of task.py (seeded; nothing is downloaded), trains policy.py from 1, 10 and
 100 demonstrations whose scenes lie in the "seen" range of orientations (object and fixture
@@ -22,6 +22,12 @@ base scenes, turned. Every rate comes with its 95 % Wilson interval. Methods:
                 (moments) or a scorer fitted by eq-fit on upright scenes for that group
                 (fitted); groups other than C4 are run with --disk-mask (fitted with it too),
                 so that every element, the identity included, sees the same disk of the table
+  gcnn-GROUP    the same, wrapped with a group-equivariant CNN trained by eq-fit --network gcnn
+                on the same upright scenes as the fitted rows, for that group and its orbit
+                options (nothing task-specific: the canonicalization prior only); run as
+                -m torchscript:MODEL.pt
+  refcnn-C8     the same with eq-fit --network refcnn: a plain CNN and a learned reference
+                vector (Eq.Bot's second variant, the paper's RQ4), for C8
   block-GROUP   the same, wrapped with a task-specific scorer written outside eq-tools:
                 block_scorer.py scores each element of eq-orbit's stream by where the block's
                 L points in the height map, and eq-canon takes its scores (--scores); the
@@ -69,8 +75,9 @@ SCHEMA = json.dumps({"fields": [{"path": "/pick", "type": "pixel_point"},
 SEEDS = {"demos": 1, "seen": 2, "unseen-90": 3, "unseen-any": 4, "upright": 5, "angles": 6}
 TEST_SETS = ["seen", "unseen-90", "unseen-any"]
 SWEEP_DEG = list(range(0, 361, 15))
-PRESETS = {"small": {"tests": 50, "demos": "10", "upright": 150, "angle_tests": 6},
-           "full": {"tests": 100, "demos": "1,10,100", "upright": 300, "angle_tests": 20}}
+PRESETS = {"small": {"tests": 50, "demos": "10", "upright": 150, "angle_tests": 6, "epochs": 20},
+           "full": {"tests": 100, "demos": "1,10,100", "upright": 300, "angle_tests": 20,
+                    "epochs": 30}}
 
 
 def tool(name):
@@ -350,17 +357,36 @@ class Method:
         return [json.loads(line) for line in mapped.decode().splitlines()], recs, sum(cpu)
 
 
-def fit_scorer(out, group, n_upright):
-    """A scorer fitted by eq-fit on upright scenes with the group's orbit options, or None when
-    eq-fit is not built."""
+def fit_scorer(out, group, upright):
+    """A scorer fitted by eq-fit on the upright scenes (PNG bytes) with the group's orbit
+    options, or None when eq-fit is not built."""
     try:
         fit = tool("eq-fit")
     except SystemExit:
         return None
-    _, upright = make_set("upright", n_upright)
     model = os.path.join(out, "scorer-%s.json" % group)
     run([fit, *orbit_args(group), "--model", model, "-"], stdin=b"".join(upright))
     return model
+
+
+def train_network(out, network, group, upright, epochs):
+    """(model, eq-fit's report) of a network trained by eq-fit --network on the upright scenes
+    with the group's orbit options, or None when the TorchScript plug-in is not built (eq-fit
+    then says so and exits 2)."""
+    try:
+        fit = tool("eq-fit")
+    except SystemExit:
+        return None
+    model = os.path.join(out, "%s-%s.pt" % (network, group))
+    argv = [fit, "--network", network, *orbit_args(group), "--epochs", str(epochs),
+            "--model", model, "-"]
+    p = subprocess.run(argv, input=b"".join(upright), capture_output=True)
+    if p.returncode != 0:
+        if b"plug-in" in p.stderr and b"eq_torch.so" in p.stderr:
+            return None
+        sys.stderr.write(p.stderr.decode(errors="replace"))
+        raise SystemExit("benchmark.py: %s failed (exit %d)" % (" ".join(argv), p.returncode))
+    return model, json.loads(p.stdout)
 
 
 def save_png(img, path):
@@ -515,6 +541,8 @@ def main():
     ap.add_argument("--upright", type=int, help="scenes eq-fit learns from (300; 150 --small)")
     ap.add_argument("--angle-tests", type=int,
                     help="scenes per test angle of the sweep, 0 for no sweep (20; 6 --small)")
+    ap.add_argument("--epochs", type=int,
+                    help="epochs of the networks eq-fit trains (30; 20 with --small)")
     ap.add_argument("--jobs", type=int, default=2, help="method runs at once (default 2)")
     ap.add_argument("--check", action="store_true",
                     help="exit 1 unless, with the chart's demo count, every wrapped policy's success "
@@ -540,11 +568,24 @@ def main():
     tests = {t: make_set(t, args.tests) for t in TEST_SETS}
 
     scorers = {"moments": {g: ["-m", "moments"] for g in groups}}
-    fitted = dict(zip(groups, pool.map(lambda g: fit_scorer(args.out, g, args.upright), groups)))
+    _, upright = make_set("upright", args.upright)
+    fitted = dict(zip(groups, pool.map(lambda g: fit_scorer(args.out, g, upright), groups)))
     if all(fitted.values()):
         scorers["fitted"] = {g: ["-m", "fitted:" + fitted[g]] for g in groups}
     else:
         print("(eq-fit is not built: the fitted-scorer rows are left out)")
+    # The networks eq-fit trains from the same upright scenes: a G-CNN for every group, the
+    # reference-vector CNN for C8.
+    wanted = [("gcnn", g) for g in groups] + [("refcnn", g) for g in groups if g == "C8"]
+    trained = dict(zip(wanted, pool.map(
+        lambda w: train_network(args.out, w[0], w[1], upright, args.epochs), wanted)))
+    networks = {}
+    if all(trained.values()):
+        for (network, g), (model, report) in trained.items():
+            scorers.setdefault(network, {})[g] = ["-m", "torchscript:" + model]
+            networks["%s-%s" % (network, g)] = report
+    else:
+        print("(the TorchScript plug-in is not built: the gcnn and refcnn rows are left out)")
 
     block = {g: [sys.executable, os.path.join(HERE, "block_scorer.py"), str(group_order(g))]
              for g in groups}
@@ -554,7 +595,7 @@ def main():
         ms = [Method("raw", args.out, 0), Method("augmented", args.out, 0, group="C4")]
         ms += [Method("augmented-" + g, args.out, 0, group=g) for g in groups if g != "C4"]
         ms += [Method("%s-%s" % (s, g), args.out, 0, group=g, scorer_args=scorers[s][g])
-               for s in scorers for g in groups]
+               for s in scorers for g in groups if g in scorers[s]]
         ms += [Method("block-" + g, args.out, 0, group=g, scores_program=block[g])
                for g in groups]
         return ms
@@ -610,6 +651,16 @@ def main():
                                                                    seconds[m][str(n)])
                                              for n in demo_counts)))
 
+    if networks:
+        print("\nNetworks trained by eq-fit --network on the %d upright scenes (%d epochs; 20 %% "
+              "held out):\n" % (args.upright, args.epochs))
+        print("| row | parameters | model bytes | training s | train identity | held-out identity |")
+        print("|---|---|---|---|---|---|")
+        for m, r in networks.items():
+            print("| %s | %d | %d | %.1f | %.1f %% | %.1f %% |" % (
+                m, r["parameters"], r["model_bytes"], r["seconds"],
+                100 * r["train_identity_rate"], 100 * r["held_out_identity_rate"]))
+
     print("\nResidual turn on unseen-any (what the canonicalizer leaves; %d demonstrations), "
           "beside success:\n" % n_chart)
     print("| method | median abs | 90th pct abs | within 10 deg | success within 10 deg | "
@@ -638,7 +689,7 @@ def main():
     sweep_names = ["raw", "augmented"]
     best = {}
     for s in scorer_names:
-        best[s] = max(("%s-%s" % (s, g) for g in groups),
+        best[s] = max(("%s-%s" % (s, g) for g in groups if s == "block" or g in scorers[s]),
                       key=lambda m: (row(m)["unseen-any"]["rate"], row(m)["seen"]["rate"]))
         g = best[s].split("-", 1)[1]
         if g != "C4" and "augmented-" + g not in sweep_names:
@@ -671,7 +722,7 @@ def main():
         angle_chart(sweep, os.path.join(args.out, "angles.png"))
 
     with open(os.path.join(args.out, "results.json.tmp"), "w") as f:
-        json.dump({"tests_per_set": args.tests, "success_percent": table,
+        json.dump({"tests_per_set": args.tests, "success_percent": table, "networks": networks,
                    "stored_examples": examples, "cpu_ms_per_action": seconds,
                    "residual_turn": {m: dict(residual_summary[m], **residuals[m])
                                      for m in residuals},

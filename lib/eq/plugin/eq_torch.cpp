@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "eq/plugin/plugin_message.hpp"
+#include "eq/plugin/torch/train.hpp"
 #include "eq/plugin/torch_abi.hpp"
 
 namespace eq::plugin {
@@ -22,7 +23,12 @@ struct TorchNet {
   torch::jit::Module module;
   c10::Device device = c10::Device(c10::kCPU);
   int threads = 1;
-  at::Tensor output;  // the last forward pass's output, on the CPU, contiguous float
+  bool saved_in_training = false;  // the module's training flag as loaded
+  at::Tensor output;               // the last forward pass's output, on the CPU, contiguous float
+};
+
+struct TorchTrained {
+  torch_net::Trained trained;
 };
 
 namespace {
@@ -53,20 +59,57 @@ void setup_process() {
   });
 }
 
-// c10::Error::what() appends a C++ stack trace ("Exception raised from ...") and, for
-// TorchScript, the source around the call; the message proper comes first.
-void set_message(DnnMessage* message, const c10::Error& e) {
-  ::eq::plugin::set_message(message, e.what_without_backtrace(), "\nException raised from");
+// An error raised inside a TorchScript module's code comes as "The following operation failed
+// in the TorchScript interpreter." and two tracebacks (the serialized code's, then the original
+// source's), with the cause on the last line ("RuntimeError: Given groups=1, ..."): the cause,
+// and where in the serialized code it was raised. Other text is returned as it is.
+std::string interpreter_cause(const std::string& text) {
+  if (text.find("The following operation failed in the TorchScript interpreter") ==
+      std::string::npos) {
+    return text;
+  }
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    lines.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  std::string cause, where;
+  for (auto line = lines.rbegin(); line != lines.rend(); ++line) {
+    if (line->find_first_not_of(" \t") != std::string::npos) {
+      cause = *line;
+      break;
+    }
+  }
+  const std::size_t colon = cause.find(": ");
+  if (colon != std::string::npos && colon > 0 && cause.compare(0, 1, " ") != 0 &&
+      cause.substr(0, colon).find(' ') == std::string::npos &&
+      cause.substr(0, colon).find("Error") != std::string::npos) {
+    cause = cause.substr(colon + 2);  // "RuntimeError: ..." -> "..."
+  }
+  // The serialized code's last frame: "  File "code/__torch__.py", line 29, in _conv_forward".
+  for (const std::string& line : lines) {
+    if (line.find("Traceback of TorchScript, original code") != std::string::npos)
+      break;
+    const std::size_t file = line.find("File \"");
+    if (file != std::string::npos)
+      where = line.substr(file + 5);
+  }
+  return "the module's code failed: " + cause + (where.empty() ? "" : " (at " + where + ")");
 }
 
-// Fills `message` from the exception in flight (call in a catch block).
+// Fills `message` from the exception in flight (call in a catch block). c10::Error::what()
+// appends a C++ stack trace ("Exception raised from ..."): what_without_backtrace() is the
+// message proper.
 void describe_failure(DnnMessage* message) {
   try {
     throw;
   } catch (const c10::Error& e) {
-    set_message(message, e);
+    ::eq::plugin::set_message(message, interpreter_cause(e.what_without_backtrace()),
+                              "\nException raised from");
   } catch (const std::exception& e) {
-    ::eq::plugin::set_message(message, e.what(), "\nException raised from");
+    ::eq::plugin::set_message(message, interpreter_cause(e.what()), "\nException raised from");
   } catch (...) {
     ::eq::plugin::set_message(message, "unknown failure");
   }
@@ -111,12 +154,22 @@ at::Tensor select_output(const c10::IValue& value, const std::string& name) {
   }
   if (value.isGenericDict()) {
     const auto dict = value.toGenericDict();
+    std::string keys;
     for (const auto& entry : dict) {
-      if (entry.key().isString() && entry.key().toStringRef() == name) {
+      const std::string key =
+          entry.key().isString() ? entry.key().toStringRef() : entry.key().tagKind();
+      if (entry.key().isString() && key == name) {
         return select_output(entry.value(), "");
       }
+      keys += (keys.empty() ? "'" : ", '") + key + "'";
     }
-    throw std::runtime_error("the model returned a dict without the output '" + name + "'");
+    if (name.empty()) {
+      throw std::runtime_error("the model returned a dict (keys " + keys +
+                               "); name the one to read with \"output\" in the "
+                               "pre-processing file");
+    }
+    throw std::runtime_error("the model returned a dict without the output '" + name +
+                             "' (its keys: " + keys + ")");
   }
   throw std::runtime_error("the model returned a " + value.tagKind() + ", not a tensor");
 }
@@ -162,6 +215,7 @@ __attribute__((visibility("default"))) TorchNet* eq_torch_load(const char* path,
     net->device = where;
     net->threads = threads;
     net->module = torch::jit::load(path, where);
+    net->saved_in_training = net->module.is_training();
     net->module.eval();
     // Freezing inlines the parameters and folds batch norms into the convolutions, as
     // torch.jit.freeze does; a module that cannot be frozen (no forward, already frozen) runs
@@ -226,6 +280,47 @@ __attribute__((visibility("default"))) int eq_torch_forward(TorchNet* net, const
 
 __attribute__((visibility("default"))) void eq_torch_free(TorchNet* net) {
   delete net;
+}
+
+__attribute__((visibility("default"))) int eq_torch_saved_in_training_mode(const TorchNet* net) {
+  return net != nullptr && net->saved_in_training ? 1 : 0;
+}
+
+__attribute__((visibility("default"))) TorchTrained* eq_torch_train(
+    const TorchTrainSpec* spec, const TorchTrainData* data, TorchProgressFn progress, void* context,
+    TorchTrainResult* result, DnnMessage* message) {
+  *message = DnnMessage{};
+  *result = TorchTrainResult{};
+  setup_process();
+  try {
+    auto trained = std::make_unique<TorchTrained>();
+    trained->trained = torch_net::train(*spec, *data, progress, context);
+    const torch_net::Trained& t = trained->trained;
+    result->status = t.status;
+    result->epochs_done = t.epochs_done;
+    result->loss = t.loss;
+    result->parameters = t.parameters;
+    if (t.status != kTorchTrainDone) {
+      if (t.status == kTorchTrainFailed) {
+        ::eq::plugin::set_message(message, t.message);
+      }
+      return nullptr;
+    }
+    result->train_identity_rate = t.train_identity_rate;
+    result->held_out_identity_rate = t.held_out_identity_rate;
+    result->model = t.bytes.data();
+    result->model_size = static_cast<std::int64_t>(t.bytes.size());
+    result->reference = t.reference.empty() ? nullptr : t.reference.data();
+    return trained.release();
+  } catch (...) {
+    result->status = kTorchTrainFailed;
+    describe_failure(message);
+  }
+  return nullptr;
+}
+
+__attribute__((visibility("default"))) void eq_torch_trained_free(TorchTrained* trained) {
+  delete trained;
 }
 
 }  // extern "C"
