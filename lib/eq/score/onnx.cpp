@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numeric>
 #include <sstream>
 
 #include "eq/error.hpp"
@@ -170,7 +171,10 @@ std::vector<double> OnnxScorer::activations(const cv::Mat& image, const Group& g
   return pool(out, group, true);
 }
 
-cv::Mat probe_image(cv::Size size, int type) {
+namespace {
+
+// The probes' pixels: the blobs, and faint noise (textured) or a ramp (directional).
+cv::Mat probe_pixels(cv::Size size, int type, bool directional) {
   cv::Mat grey(size, CV_64F);
   const double w = size.width, h = size.height, s = std::max(1.0, std::min(w, h));
   struct Blob {
@@ -187,8 +191,15 @@ cv::Mat probe_image(cv::Size size, int type) {
         v += b.peak * std::exp(-(dx * dx + dy * dy) * s * s / (2 * b.sigma * b.sigma * s * s));
       }
       state = state * 1664525u + 1013904223u;  // a fixed LCG: the same probe on every run
-      v += 0.05 * double(state >> 8) / double(1u << 24);
-      grey.at<double>(y, x) = std::min(1.0, v);
+      if (directional) {
+        // Brighter towards 30 degrees (as displayed) from the centre: a first harmonic that
+        // no turn but the identity leaves in place.
+        const double ux = (x + 0.5) / w - 0.5, uy = 0.5 - (y + 0.5) / h;
+        v = 0.5 * v + 0.5 * (0.5 + 0.8660254037844386 * ux + 0.5 * uy);
+      } else {
+        v += 0.05 * double(state >> 8) / double(1u << 24);
+      }
+      grey.at<double>(y, x) = std::min(1.0, std::max(0.0, v));
     }
   }
   const int depth = CV_MAT_DEPTH(type);
@@ -205,28 +216,102 @@ cv::Mat probe_image(cv::Size size, int type) {
   return image;
 }
 
+}  // namespace
+
+cv::Mat probe_image(cv::Size size, int type) {
+  return probe_pixels(size, type, false);
+}
+
+cv::Mat directional_probe_image(cv::Size size, int type) {
+  return probe_pixels(size, type, true);
+}
+
 void OnnxScorer::probe(const Orbit& orbit) {
   const cv::Size size = onnx_input_size(m_pre, orbit.canvas_image().size());
   if (!m_probe || std::find(m_probed.begin(), m_probed.end(), size) != m_probed.end()) {
     return;
   }
   if (m_pre.kind == OnnxKind::group) {
-    probe_group(orbit.canvas_image(), orbit.group());
+    probe_group(orbit);
   } else {
     probe_batch(orbit);
   }
   m_probed.push_back(size);
 }
 
-void OnnxScorer::probe_group(const cv::Mat& canvas, const Group& group) {
-  if (canvas.cols != canvas.rows) {
-    return;  // quarter turns do not map a non-square canvas onto itself
+namespace {
+
+// h . P, exactly, for an element that permutes the grid of a square image: mirror x first,
+// then quarter turns counter-clockwise as displayed.
+cv::Mat turn_exactly(const cv::Mat& image, const Group& group, int h) {
+  cv::Mat turned;
+  if (group.element(h).mirror) {
+    cv::flip(image, turned, 1);  // into a new buffer: `image` stays as it is
+  } else {
+    turned = image;
   }
+  for (int q = 0; q < group.quarter_turns(h); ++q) {
+    cv::Mat next;
+    cv::rotate(turned, next, cv::ROTATE_90_COUNTERCLOCKWISE);
+    turned = next;
+  }
+  return turned;
+}
+
+// max_j |b_j - a_{k^-1 j}|: how far b is from a moved as the regular representation moves it
+// under element k (an equivariant network's a(k . P) is that).
+double deviation_as(const std::vector<double>& b, const std::vector<double>& a, const Group& group,
+                    int k) {
+  double worst = 0;
+  for (int j = 0; j < group.order(); ++j) {
+    worst = std::max(worst, gap(b[static_cast<std::size_t>(j)],
+                                a[static_cast<std::size_t>(group.compose(group.inverse(k), j))]));
+  }
+  return worst;
+}
+
+double spread_of(const std::vector<double>& a) {
+  return *std::max_element(a.begin(), a.end()) - *std::min_element(a.begin(), a.end());
+}
+
+}  // namespace
+
+std::string OnnxScorer::probe_hint() const {
+  if (m_format == NetworkFormat::torchscript) {
+    return "likely causes: group channels not in escnn's element order (element j turns by j "
+           "steps counter-clockwise as displayed; for D_N the N rotations first, then r^k f, "
+           "mirror first) or not field-major, channels in the wrong order (the pre-processing "
+           "file's \"channels\" says " +
+           std::string(m_pre.channels == OnnxChannels::grey  ? "grey"
+                       : m_pre.channels == OnnxChannels::rgb ? "rgb"
+                                                             : "bgr") +
+           "), a layer that is not equivariant (an odd-sized stride, a non-square resize "
+           "inside), or batch statistics computed in forward (batch_norm with training=True)";
+  }
+  return "likely causes: a mean over H and W that OpenCV's ONNX importer miscomputes (dynamic H "
+         "and W, or another size than exported at: export GlobalAveragePool or at the orbit's "
+         "size), a non-square input, group channels not in escnn's element order or not "
+         "field-major, or a network that is not equivariant";
+}
+
+void OnnxScorer::probe_group(const Orbit& orbit) {
+  const Group& group = orbit.group();
+  const cv::Mat& canvas = orbit.canvas_image();
+  // The probe is square, at the network's input size (or, fed at the canvas size, at the
+  // canvas's larger side), whatever the canvas: quarter turns map only a square onto itself.
+  const int side = m_pre.input_size ? m_pre.input_size->width : std::max(canvas.cols, canvas.rows);
+  const std::string canvas_size = std::to_string(canvas.cols) + "x" + std::to_string(canvas.rows);
+  const std::string where =
+      "the probe image at " + std::to_string(side) + "x" + std::to_string(side) +
+      (m_pre.input_size ? " (the network's input size; the frames' canvas is " + canvas_size + ")"
+       : canvas.cols == canvas.rows
+           ? std::string(" (the frames' canvas size)")
+           : " (the larger side of the frames' " + canvas_size + " canvas)");
   // Resizing a square to a non-square input_size does not commute with quarter turns: such a
   // network is refused whatever it gives (a network that needs square inputs may fail on it).
   const bool square_input =
       !m_pre.input_size || m_pre.input_size->width == m_pre.input_size->height;
-  const cv::Mat base = probe_image(canvas.size(), canvas.type());
+  const cv::Mat base = probe_image({side, side}, canvas.type());
   std::vector<double> a;
   bool runs = true;
   try {
@@ -239,8 +324,7 @@ void OnnxScorer::probe_group(const cv::Mat& canvas, const Group& group) {
     a.assign(static_cast<std::size_t>(group.order()), NAN);
   }
   const double scale = magnitude(a);
-  const double spread =
-      *std::max_element(a.begin(), a.end()) - *std::min_element(a.begin(), a.end());
+  const double spread = spread_of(a);
   const int n = group.order();
   double worst = 0, worst_reversed = 0;
   int worst_element = 0;
@@ -248,38 +332,21 @@ void OnnxScorer::probe_group(const cv::Mat& canvas, const Group& group) {
     if (!group.quarter_turn(h)) {
       continue;
     }
-    // h . P, exactly: mirror x first, then quarter turns counter-clockwise as displayed.
-    cv::Mat turned;
-    if (group.element(h).mirror) {
-      cv::flip(base, turned, 1);  // into a new buffer: `base` stays the probe
-    } else {
-      turned = base;
-    }
-    for (int q = 0; q < group.quarter_turns(h); ++q) {
-      cv::Mat next;
-      cv::rotate(turned, next, cv::ROTATE_90_COUNTERCLOCKWISE);
-      turned = next;
-    }
-    const std::vector<double> b = runs ? activations(turned, group) : a;
-    double deviation = 0, reversed = 0;
-    for (int j = 0; j < n; ++j) {
-      // An equivariant network's activations move as the regular representation does:
-      // a_j(h . P) = a_{h^-1 j}(P). `reversed`: as if element j turned the other way round.
-      const double got = b[static_cast<std::size_t>(j)];
-      deviation = std::max(
-          deviation, gap(got, a[static_cast<std::size_t>(group.compose(group.inverse(h), j))]));
-      reversed = std::max(reversed, gap(got, a[static_cast<std::size_t>(group.compose(h, j))]));
-    }
+    const std::vector<double> b = runs ? activations(turn_exactly(base, group, h), group) : a;
+    // An equivariant network's activations move as the regular representation does:
+    // a_j(h . P) = a_{h^-1 j}(P). `reversed`: as if element j turned the other way round.
+    const double deviation = deviation_as(b, a, group, h);
     if (deviation > worst) {
       worst = deviation;
       worst_element = h;
     }
-    worst_reversed = std::max(worst_reversed, reversed);
+    worst_reversed = std::max(worst_reversed, deviation_as(b, a, group, group.inverse(h)));
   }
   // Float round-off, a few ulps, is allowed on top of the share of the spread.
   const double limit = std::max(kProbeTolerance * spread, 64 * kFloatEpsilon * scale);
   const bool finite = std::isfinite(scale) && std::isfinite(worst);
   if (square_input && finite && worst <= limit) {
+    probe_interpolated(orbit, side);
     return;
   }
   std::string hint;
@@ -294,11 +361,7 @@ void OnnxScorer::probe_group(const cv::Mat& canvas, const Group& group) {
         "counter-clockwise as displayed (eq(7), \"Exporting a network\"); reverse the order "
         "of its group channels";
   } else {
-    hint =
-        "likely causes: a mean over H and W that OpenCV's ONNX importer miscomputes (dynamic "
-        "H and W, or another size than exported at: export GlobalAveragePool or at the "
-        "orbit's size), a non-square input, group channels not in escnn's element order or "
-        "not field-major, or a network that is not equivariant";
+    hint = probe_hint();
   }
   const std::string measured =
       finite ? "its activations of the probe turned by element " + std::to_string(worst_element) +
@@ -308,9 +371,94 @@ void OnnxScorer::probe_group(const cv::Mat& canvas, const Group& group) {
                    number_text(kProbeTolerance) + ")"
       : runs ? "it gave activations that are not finite numbers"
              : "it fails on its input size";
-  throw Error(model_text() + " is not equivariant on the probe image at " +
-              std::to_string(canvas.cols) + "x" + std::to_string(canvas.rows) + ": " + measured +
-              "; " + hint + "; --no-probe skips this check");
+  throw Error(model_text() + " is not equivariant on " + where + ": " + measured + "; " + hint +
+              "; --no-probe skips this check");
+}
+
+void OnnxScorer::probe_interpolated(const Orbit& orbit, int side) {
+  const Group& group = orbit.group();
+  const int n = group.rotations();
+  if (group.quarter_turn(1)) {
+    return;  // every element permutes the grid: probed exactly above
+  }
+  // The generator r, and the element nearest 45 degrees, turned by the orbit's own
+  // interpolation, on the directional probe cut to its inscribed disk (nothing comes into or
+  // leaves view).
+  std::vector<int> elements = {1};
+  const int diagonal = std::max(1, static_cast<int>(std::lround(n / 8.0)));
+  if (diagonal != 1 && !group.quarter_turn(diagonal)) {
+    elements.push_back(diagonal);
+  }
+  OrbitSpec spec = orbit.spec();
+  spec.canvas = CanvasPolicy::keep;
+  spec.translation = Translation::none;
+  spec.disk_mask = true;
+  cv::Mat base = directional_probe_image({side, side}, orbit.canvas_image().type());
+  apply_disk_mask(base, spec.fill);
+  const Orbit probe(base, spec);
+  const std::vector<double> a = activations(base, group);
+  const double spread = spread_of(a);
+  const double floor = 64 * kFloatEpsilon * magnitude(a);
+  for (const int h : elements) {
+    const cv::Mat& turned = probe.element(h);
+    const std::vector<double> b = activations(turned, group);
+    // The relabeling of the |G| that fits best: the element the network saw.
+    int best = 0;
+    std::vector<double> as(static_cast<std::size_t>(group.order()));
+    for (int k = 0; k < group.order(); ++k) {
+      as[static_cast<std::size_t>(k)] = deviation_as(b, a, group, k);
+      if (as[static_cast<std::size_t>(k)] < as[static_cast<std::size_t>(best)]) {
+        best = k;
+      }
+    }
+    const double expected = as[static_cast<std::size_t>(h)];
+    const int steps = std::abs(group.element(best).rotation - h);
+    const bool near = !group.element(best).mirror && std::min(steps, n - steps) <= 1;
+    if (std::isfinite(expected) && (near || expected <= floor)) {
+      continue;
+    }
+    // The resampling's own effect, for the message: the probe turned there and back.
+    const Orbit back(turned, spec);
+    const std::vector<double> c = activations(back.element(group.inverse(h)), group);
+    double resampling = 0;
+    for (std::size_t j = 0; j < a.size(); ++j) {
+      resampling = std::max(resampling, gap(c[j], a[j]));
+    }
+    const double step = 360.0 / n;
+    const std::string element =
+        "element " + std::to_string(h) + " (" + number_text(h * step) + " deg)";
+    std::string hint;
+    if (std::isfinite(expected)) {
+      hint = "its activations of the probe turned by " + element + " move as element " +
+             std::to_string(best) + "'s would (deviation " +
+             number_text(as[static_cast<std::size_t>(best)]) + ", against " +
+             number_text(expected) + " as element " + std::to_string(h) +
+             "'s; more than one step of " + number_text(step) + " deg apart)";
+      const int u = group.element(best).rotation;
+      if (best == group.inverse(h)) {
+        hint +=
+            ": its element j rotates by -j steps, not counter-clockwise as displayed; reverse "
+            "the order of its group channels";
+      } else if (h == 1 && !group.element(best).mirror && std::gcd(u, n) == 1) {
+        hint +=
+            ": its group channels are not in escnn's element order (element j turns by j "
+            "steps of " +
+            number_text(step) + " deg; channels numbered j -> " + std::to_string(u) + " j mod " +
+            std::to_string(n) + " move so)";
+      } else {
+        hint +=
+            ": its group channels are not in escnn's element order, or it does not turn "
+            "its filters by that angle";
+      }
+    } else {
+      hint = "its activations of the probe turned by " + element + " are not finite numbers";
+    }
+    hint += " (the resampling alone, turned there and back, moves them by " +
+            number_text(resampling) + "; their spread is " + number_text(spread) + ")";
+    throw Error(model_text() + " is not equivariant on the directional probe image at " +
+                std::to_string(side) + "x" + std::to_string(side) + " (cut to its disk): " + hint +
+                "; --no-probe skips this check");
+  }
 }
 
 void OnnxScorer::probe_batch(const Orbit& orbit) {

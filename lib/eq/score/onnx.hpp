@@ -96,8 +96,10 @@ class OnnxScorer : public Scorer {
  private:
   void check_group(const Group& group) const;
   std::vector<double> pool(const Tensor& out, const Group& group, bool field_major) const;
-  void probe_group(const cv::Mat& canvas, const Group& group);
+  void probe_group(const Orbit& orbit);
+  void probe_interpolated(const Orbit& orbit, int side);
   void probe_batch(const Orbit& orbit);
+  std::string probe_hint() const;
   std::string model_text() const;
 
   OnnxPreprocessing m_pre;
@@ -120,5 +122,10 @@ std::unique_ptr<Scorer> make_torchscript_scorer(const std::string& text,
 // brightness and size (no symmetry of the square) over faint deterministic noise, spanning the
 // type's range (0-255, 0-65535, 0-1).
 cv::Mat probe_image(cv::Size size, int type);
+// The probe of the elements off the grid: the same blobs at half their brightness over a ramp
+// brighter towards 30 degrees (as displayed), no noise (resampling would smooth it, and a
+// network sees that): its pose shows at every angle, and under a half turn it is far from
+// itself.
+cv::Mat directional_probe_image(cv::Size size, int type);
 
 }  // namespace eq

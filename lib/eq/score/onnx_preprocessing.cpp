@@ -242,10 +242,16 @@ OnnxPreprocessing parse_onnx_preprocessing(const json& doc, const std::string& p
   }
   if (reader.has("output")) {
     const json& value = reader.at("output");
-    if (!value.is_string() || value.get<std::string>().empty()) {
-      reader.fail("output", "must be the name of an output of the network, not " + value.dump());
+    if (value.is_number_integer() && value.get<long long>() >= 0) {
+      pre.output = std::to_string(value.get<long long>());  // an index of a tuple or list
+    } else if (!value.is_string() || value.get<std::string>().empty()) {
+      reader.fail("output",
+                  "must be the name of an output of the network (or, for a TorchScript model "
+                  "that returns a tuple or list, an index from 0), not " +
+                      value.dump());
+    } else {
+      pre.output = value.get<std::string>();
     }
-    pre.output = value.get<std::string>();
   }
   for (const char* key : {"fields", "pool"}) {
     if (reader.has(key) && pre.kind != OnnxKind::group) {

@@ -24,7 +24,9 @@
 //   reference    "reference" kind only: the reference vector, an array of numbers or the name
 //                of a file (relative to this file's folder) holding a JSON array or numbers
 //                separated by white space or commas. Not all zero.
-//   output       the name of the output to read (default: the network's last output).
+//   output       the name of the output to read (default: the network's last output); for a
+//                TorchScript model that returns a tuple or list, its index (a number or the
+//                decimal text of one), for one that returns a dict, its key.
 //   fields       "group" kind only: F, the number of regular fields; the output must have
 //                F * |G| channels, field-major (channel f * |G| + j is element j of field f).
 //                Default: whatever multiple of |G| the output has.
