@@ -5,6 +5,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(GLOB EQ_UNIT_SOURCES CONFIGURE_DEPENDS unit/*_test.cpp)
+# The tests that need the TorchScript plug-in build a binary of their own (below).
+list(FILTER EQ_UNIT_SOURCES EXCLUDE REGEX "/torchscript_scorer_test\\.cpp$")
 add_executable(eq_unit_tests ${EQ_UNIT_SOURCES} unit/test_support.cpp)
 # imgcodecs and imgproc are linked into the tests only: imgcodecs as an independent oracle for
 # our own codecs, imgproc for the oracles that resize or draw (eqlib reaches imgproc only
@@ -27,6 +29,23 @@ if(EQ_PLUGINS)
 endif()
 gtest_discover_tests(eq_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
+# Tests that need the TorchScript plug-in eq_torch.so (the torchscript: scorer, eq-fit's
+# networks): registered only when the plug-in is built, so that a build without it (the
+# sanitizer build, which leaves libtorch out) has no such tests rather than skipped ones. Their
+# unit tests are one binary (unit/torchscript_scorer_test.cpp and unit/torch/), their CLI tests
+# the scripts of cli/torch/ and cli/eq-score_torchscript.sh; all are labelled torch as well.
+if(TARGET eq_torch)
+  file(GLOB EQ_TORCH_UNIT_SOURCES CONFIGURE_DEPENDS unit/torch/*_test.cpp)
+  add_executable(eq_torch_unit_tests ${EQ_TORCH_UNIT_SOURCES} unit/torchscript_scorer_test.cpp
+                 unit/test_support.cpp)
+  target_link_libraries(eq_torch_unit_tests PRIVATE eqlib eq_warnings GTest::gtest_main
+                        opencv_imgproc opencv_imgcodecs)
+  target_include_directories(eq_torch_unit_tests PRIVATE unit)
+  target_compile_definitions(eq_torch_unit_tests PRIVATE EQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(eq_torch_unit_tests ${EQ_PLUGINS})
+  gtest_discover_tests(eq_torch_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;torch")
+endif()
+
 # eq-serve's codecs (lib/eq/serve/), only when eq-serve is built: a binary of their own, as
 # eqserve is linked by nothing else.
 if(TARGET eqserve)
@@ -42,12 +61,22 @@ set(EQ_TOOL_ENV
   "PATH=${CMAKE_BINARY_DIR}:/usr/local/bin:/usr/bin:/bin")
 
 file(GLOB EQ_CLI_TESTS CONFIGURE_DEPENDS cli/*.sh)
+list(FILTER EQ_CLI_TESTS EXCLUDE REGEX "/eq-score_torchscript\\.sh$")
 foreach(script ${EQ_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME cli.${name} COMMAND bash ${script})
   set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS cli TIMEOUT 300
                                     SKIP_RETURN_CODE 77)
 endforeach()
+if(TARGET eq_torch)
+  file(GLOB EQ_TORCH_CLI_TESTS CONFIGURE_DEPENDS cli/torch/*.sh)
+  foreach(script ${EQ_TORCH_CLI_TESTS} ${CMAKE_CURRENT_SOURCE_DIR}/cli/eq-score_torchscript.sh)
+    get_filename_component(name ${script} NAME_WE)
+    add_test(NAME cli.${name} COMMAND bash ${script})
+    set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT "${EQ_TOOL_ENV}" LABELS "cli;torch"
+                                      TIMEOUT 300 SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
 
 file(GLOB EQ_MAN_PAGES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/man/*.[17])
 foreach(page ${EQ_MAN_PAGES})

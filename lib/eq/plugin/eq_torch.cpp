@@ -215,7 +215,10 @@ __attribute__((visibility("default"))) TorchNet* eq_torch_load(const char* path,
     net->device = where;
     net->threads = threads;
     net->module = torch::jit::load(path, where);
-    net->saved_in_training = net->module.is_training();
+    // nn.Module's flag; a frozen module has none (torch.jit.freeze needs eval mode, and
+    // is_training() would take the missing flag for training).
+    net->saved_in_training =
+        net->module.hasattr("training") && net->module.attr("training").toBool();
     net->module.eval();
     // Freezing inlines the parameters and folds batch norms into the convolutions, as
     // torch.jit.freeze does; a module that cannot be frozen (no forward, already frozen) runs

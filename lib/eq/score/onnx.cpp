@@ -123,10 +123,24 @@ Tensor OnnxScorer::forward(const std::vector<const cv::Mat*>& images) {
   for (std::size_t b = 0; b < images.size(); ++b) {
     onnx_preprocess(*images[b], m_pre, m_batch.data() + b * item);
   }
-  return m_network->forward(
-      m_batch.data(),
-      {static_cast<std::int64_t>(images.size()), m_pre.input_channels(), size.height, size.width},
-      m_pre.output);
+  try {
+    return m_network->forward(
+        m_batch.data(),
+        {static_cast<std::int64_t>(images.size()), m_pre.input_channels(), size.height, size.width},
+        m_pre.output);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.find("channels") == std::string::npos) {
+      throw;
+    }
+    // A network of another number of input channels: what the pre-processing file feeds it.
+    const char* channels = m_pre.channels == OnnxChannels::grey  ? "grey"
+                           : m_pre.channels == OnnxChannels::rgb ? "rgb"
+                                                                 : "bgr";
+    throw Error(what + " (the pre-processing file " + quote(m_pre.path) + " feeds " +
+                std::to_string(m_pre.input_channels()) + " channel" +
+                (m_pre.input_channels() == 1 ? "" : "s") + ": \"channels\": \"" + channels + "\")");
+  }
 }
 
 std::vector<double> OnnxScorer::pool(const Tensor& out, const Group& group,

@@ -342,6 +342,7 @@ void check_spec(const TorchTrainSpec& spec) {
   require(std::isfinite(spec.logit_scale) && spec.logit_scale > 0,
           "logit scale " + std::to_string(spec.logit_scale));
   require(spec.threads >= 1 && spec.threads <= 1024, "threads " + std::to_string(spec.threads));
+  require(spec.pooled || spec.epochs == 0, "a network of unpooled fields is not trained");
 }
 
 std::string source(const TorchTrainSpec& spec) {

@@ -250,8 +250,10 @@ Trained train(const TorchTrainSpec& spec, const TorchTrainData& data, TorchProgr
     return out;
   }
   out.module.eval();
-  out.train_identity_rate = batches.rate(out.module, batches.train());
-  out.held_out_identity_rate = batches.rate(out.module, batches.held_out());
+  // A network of fields, not activations (0 epochs only: check_spec), has no identity rate.
+  const bool rates = spec.kind != kTorchGroupNetwork || spec.pooled;
+  out.train_identity_rate = rates ? batches.rate(out.module, batches.train()) : kNaN;
+  out.held_out_identity_rate = rates ? batches.rate(out.module, batches.held_out()) : kNaN;
   out.bytes = save_bytes(out.module);
   out.reference = reference_of(out.module, spec);
   out.status = kTorchTrainDone;
