@@ -21,7 +21,9 @@
 // The batch buffer is allocated once and reused across frames.
 //
 // The probe (NetworkSettings::probe, on by default; --no-probe): the first time the network is
-// run at an input size, before its scores are used, it is checked on a generated probe image.
+// run at an input size, before its scores are used, it is checked on a generated probe image,
+// square, at the network's input size (without one, at the canvas's larger side), whatever the
+// frame's canvas.
 //   group      the probe and its images under the elements of the model's group that are exact
 //              on the pixel grid (the C4 or D4 subgroup of C4k / D4k, C2 or D2 of C4k+2 / ...):
 //              a_j(h . P) must equal a_{h^-1 j}(P) within kProbeTolerance of the spread of
@@ -29,6 +31,12 @@
 //              a miscomputed mean or a non-square resize move them by a good part of it.
 //              Cost: one forward pass of one image per exact element (4 for C4 and C8, 8 for
 //              D4), once per input size and scorer.
+//              Groups with elements off the grid: the directional probe, cut to its disk, turned
+//              by the orbit's interpolation by r and by the element nearest 45 degrees; the
+//              relabeling j -> k^-1 j that fits its activations best must be of an element k
+//              within one step of the turn (no bound on the deviation: eq-check scorer
+//              measures it). Catches j -> u j numberings, reversed orders, and activations that
+//              do not move off the grid. Cost: 2 (C8) or 3 (C16) forward passes more.
 //   reference, scalar
 //              the probe's orbit batched must give, item by item, what each image alone gives
 //              (within kBatchProbeTolerance of the outputs' largest magnitude). Cost: |G| forward
