@@ -2,7 +2,7 @@
 # The identity rates of eq-tools' scorers on Fashion-MNIST (Debian's dataset-fashion-mnist).
 #
 #   examples/fashion-mnist/evaluate.sh [--quick] [--train N] [--test M] [--keep DIR]
-#                                      [--min-fitted RATE]
+#                                      [--min-fitted RATE] [--networks] [--epochs E]
 #
 # Fits the fitted scorer with eq-fit on the first N upright training images (default 10000;
 # 10% held out), then scores the first M test images (default 10000, all of them), each turned
@@ -11,6 +11,13 @@
 # file is there (trained by train_cnn.py with the same prior). The identity rate is the
 # fraction of turned images whose estimated pose g_est is the turn they were given, i.e. that
 # the scorer turns back upright. Prints a markdown table on stdout.
+#
+# --networks also trains eq-fit's networks on the same N training images (eq-fit --network
+# gcnn, E epochs, default 30; it needs the TorchScript plug-in) and scores the same test images
+# with them: the G-CNN for C4 on test-c4.pgm, and the G-CNN for C8 (with --disk-mask, as it was
+# trained) on eq-orbit's C8 orbit of the test images (each turned by every element of C8,
+# bilinear, cut to the inscribed disk), rated as above with g_est == k mod 8; the fitted scorer
+# for C8 is rated on that stream too.
 #
 # --quick uses 2000 training and 250 test images (under a minute). --min-fitted RATE exits 1
 # when the fitted scorer's rate is below RATE (for tests). --keep DIR keeps the streams, the
@@ -26,6 +33,8 @@ train=10000
 test=10000
 keep=""
 min_fitted=""
+networks=0
+epochs=30
 while [ $# -gt 0 ]; do
   case $1 in
     --quick) train=2000; test=250 ;;
@@ -33,6 +42,8 @@ while [ $# -gt 0 ]; do
     --test) test=$2; shift ;;
     --keep) keep=$2; shift ;;
     --min-fitted) min_fitted=$2; shift ;;
+    --networks) networks=1 ;;
+    --epochs) epochs=$2; shift ;;
     *) echo "evaluate.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
   shift
@@ -55,15 +66,18 @@ start=$(date +%s)
 fit_seconds=$(($(date +%s) - start))
 held_out=$($py -c 'import json,sys; r=json.load(open(sys.argv[1])); print("%.2f %%" % (100*r["held_out_identity_rate"]))' "$dir/fit.json")
 
-rate() {  # rate NAME SCORER: one table row
-  local start seconds hits frames value
+rate() {  # rate NAME SCORER [STREAM [ORBIT OPTIONS...]]: one table row
+  local name=$1 scorer=$2 stream=${3:-$dir/test-c4.pgm} start seconds hits frames value
+  shift 2
+  [ $# -gt 0 ] && shift
+  [ $# -gt 0 ] || set -- -g C4
   start=$(date +%s)
-  "$bin/eq-score" -g C4 -m "$2" "$dir/test-c4.pgm" >"$dir/$1.jsonl"
+  "$bin/eq-score" "$@" -m "$scorer" "$stream" >"$dir/$name.jsonl"
   seconds=$(($(date +%s) - start))
-  read -r hits frames value < <($py "$here/fashion_mnist.py" rate "$dir/$1.jsonl")
-  printf '| %s | %s | %d / %d | %s s |\n' "$1" \
+  read -r hits frames value < <($py "$here/fashion_mnist.py" rate "$dir/$name.jsonl")
+  printf '| %s | %s | %d / %d | %s s |\n' "$name" \
     "$($py -c "print(f'{100*$value:.2f} %')")" "$hits" "$frames" "$seconds"
-  if [ "$1" = fitted ]; then
+  if [ "$name" = fitted ]; then
     fitted_rate=$value
   fi
 }
@@ -79,6 +93,29 @@ if [ -r "$here/cnn.onnx" ] && "$bin/eq-score" --list-scorers | grep -q '^onnx'; 
   rate onnx-cnn "onnx:$here/cnn.onnx"
 else
   echo "| onnx-cnn | (skipped: no examples/fashion-mnist/cnn.onnx or no onnx scorer) | | |"
+fi
+
+if [ "$networks" = 1 ]; then
+  # eq-fit's G-CNNs, trained on the same upright training images (10 % held out).
+  train_network() {  # NAME ORBIT OPTIONS...: trains $dir/NAME.pt, prints its report's figures
+    local name=$1
+    shift
+    "$bin/eq-fit" --network gcnn "$@" --epochs "$epochs" --held-out 0.1 \
+      --model "$dir/$name.pt" "$dir/train.pgm" >"$dir/$name.fit.json"
+    $py -c 'import json,sys; r=json.load(open(sys.argv[1])); print("%s: %d parameters, %d epochs in %.0f s, held-out identity %.2f %%" % (sys.argv[2], r["parameters"], r["epochs"], r["seconds"], 100*r["held_out_identity_rate"]))' \
+      "$dir/$name.fit.json" "$name"
+  }
+  notes=$(train_network gcnn-c4 -g C4; train_network gcnn-c8 -g C8 --disk-mask)
+  rate gcnn-c4 "torchscript:$dir/gcnn-c4.pt"
+  # The C8 test stream: every test image turned by every element of C8 (eq-orbit's bilinear
+  # turns, cut to the disk), image-major.
+  "$bin/eq-orbit" -g C8 --disk-mask -o pnm "$dir/test.pgm" >"$dir/test-c8.pgm"
+  "$bin/eq-fit" -g C8 --disk-mask --held-out 0.1 --model "$dir/fitted-c8.json" \
+    "$dir/train.pgm" >/dev/null
+  rate fitted-c8 "fitted:$dir/fitted-c8.json" "$dir/test-c8.pgm" -g C8 --disk-mask
+  rate gcnn-c8 "torchscript:$dir/gcnn-c8.pt" "$dir/test-c8.pgm" -g C8 --disk-mask
+  echo
+  echo "$notes"
 fi
 
 if [ -n "$min_fitted" ]; then

@@ -33,33 +33,27 @@ for k in range(16):
 cv2.imwrite("wide.png", cv2.imread(os.path.join(sys.argv[1], "chelsea.png"))[100:140, 100:180])
 PY
 
-# One line on stderr, exit 2, nothing on stdout.
-refuse() {
-  local want=$1
-  shift
+# Runs a command that must fail: exit 2, nothing on stdout, LINES lines on stderr, the first
+# holding WANT. refuse: one line; refuse_usage: a usage error, then "Try 'eq-fit --help' ...".
+failing() {
+  local lines=$1 want=$2
+  shift 2
   set +e
   "$@" >out 2>err
   local status=$?
   set -e
   [ "$status" -eq 2 ] || fail "$*: exit $status, wanted 2 ($(cat err))"
   [ ! -s out ] || fail "$*: wrote to stdout"
-  [ "$(wc -l <err)" -eq 1 ] || fail "$*: not one line on stderr: $(cat err)"
-  grep -qF -- "$want" err || fail "$*: stderr lacks '$want': $(cat err)"
+  [ "$(wc -l <err)" -eq "$lines" ] || fail "$*: not $lines line(s) on stderr: $(cat err)"
+  head -n 1 err | grep -qF -- "$want" || fail "$*: stderr lacks '$want': $(cat err)"
+}
+refuse() { failing 1 "$@"; }
+refuse_usage() {
+  failing 2 "$@"
+  tail -n 1 err | grep -qF "Try 'eq-fit --help'" || fail "$*: $(cat err)"
 }
 net="--input-size 32 --width 2 --layers 2 --kernel 3 --batch 8"
 small="--epochs 4 $net"
-# A usage error: the line, then "Try 'eq-fit --help' ...", exit 2, nothing on stdout.
-refuse_usage() {
-  local want=$1
-  shift
-  set +e
-  "$@" >out 2>err
-  local status=$?
-  set -e
-  [ "$status" -eq 2 ] && [ ! -s out ] && [ "$(wc -l <err)" -eq 2 ] || fail "$*: exit $status: $(cat err)"
-  head -n 1 err | grep -qF -- "$want" || fail "$*: stderr lacks '$want': $(cat err)"
-  tail -n 1 err | grep -qF "Try 'eq-fit --help'" || fail "$*: $(cat err)"
-}
 
 # A G-CNN for C4: the report, the files, eq-score, eq-check canon byte for byte.
 # shellcheck disable=SC2086
