@@ -24,11 +24,32 @@ const char* const kCliport = R"({
   ]
 })";
 
-// OpenVLA-OFT on LIBERO (oft:prismatic/vla/constants.py, materialize.py masks,
-// modeling_prismatic.py _unnormalize_actions; robosuite OSC_POSE deltas in the base frame).
-const char* const kOpenvlaLibero = R"({
+// LIBERO's actions in the environment's units (robosuite OSC_POSE inputs: a base-frame position
+// delta, an axis-angle delta, the gripper): what OpenVLA-OFT's server sends (oft:vla-scripts/
+// deploy.py answers predict_action's output, which modeling_prismatic.py _unnormalize_actions has
+// already mapped back from q01/q99), what openpi's LIBERO policy answers (its output transforms
+// un-normalise), and what LIBERO's demonstrations store. No normalisation step: a turn acts on
+// the values as they are.
+const char* const kLibero = R"preset({
+  "name": "libero",
+  "description": "LIBERO chunks in the environment's units (OSC_POSE deltas): what OpenVLA-OFT's and openpi's servers send",
+  "calibration": {
+    "pixel_to_world": [[1, 0, 0], [0, -1, 0]],
+    "approximate": "LIBERO's agent view is a perspective camera, so a turn of its image is only roughly a turn of the world about +z"
+  },
+  "fields": [
+    {"path": "/actions/*", "type": "world_vector", "slice": [0, 3]},
+    {"path": "/actions/*", "type": "axis_angle", "motion": "base_delta", "slice": [3, 6]},
+    {"path": "/actions/*", "type": "invariant", "slice": [6, 7]}
+  ]
+})preset";
+
+// The same actions normalised, as OpenVLA-OFT's action head outputs them before
+// _unnormalize_actions (oft:prismatic/vla/constants.py, materialize.py masks,
+// modeling_prismatic.py): un-normalised with q01/q99 before the turn, re-normalised after.
+const char* const kOpenvlaLibero = R"preset({
   "name": "openvla-libero",
-  "description": "OpenVLA-OFT on LIBERO: 8 x 7 normalised chunks of OSC_POSE deltas",
+  "description": "OpenVLA-OFT on LIBERO: 8 x 7 normalised chunks of OSC_POSE deltas (the model's raw output, before un-normalisation)",
   "calibration": {
     "pixel_to_world": [[1, 0, 0], [0, -1, 0]],
     "approximate": "LIBERO's agent view is a perspective camera, so a turn of its image is only roughly a turn of the world about +z"
@@ -41,7 +62,7 @@ const char* const kOpenvlaLibero = R"({
     {"path": "/actions/*", "type": "axis_angle", "motion": "base_delta", "slice": [3, 6]},
     {"path": "/actions/*", "type": "invariant", "slice": [6, 7]}
   ]
-})";
+})preset";
 
 // RT-1 / OXE fractal20220817_data (TFDS catalogue): base-relative deltas.
 const char* const kRt1 = R"({
@@ -87,7 +108,13 @@ const std::vector<PresetInfo>& presets() {
   static const std::vector<PresetInfo> table = {
       {"cliport", "Ravens/CLIPort pick and place (pose0/pose1, Ravens heightmap calibration)",
        kCliport, ""},
-      {"openvla-libero", "OpenVLA-OFT on LIBERO: 8 x 7 normalised delta chunks (approximate)",
+      {"libero",
+       "LIBERO chunks in the environment's units: what OpenVLA-OFT's and openpi's servers send "
+       "(approximate)",
+       kLibero, ""},
+      {"openvla-libero",
+       "OpenVLA-OFT on LIBERO: 8 x 7 normalised chunks, the model's output before "
+       "un-normalisation (approximate)",
        kOpenvlaLibero, ""},
       {"rt1", "RT-1: world_vector, rotation_delta (roll-pitch-yaw), gripper (approximate)", kRt1,
        ""},

@@ -9,9 +9,12 @@
 //                   heightmap calibration (bounds, 3.125 mm pixels, (row, col) order), z re-read
 //                   from --heightmap; both xyzw quaternions invariant (the place yaw is relative to
 //                   the pick); pick/place [row, col, theta] pixels when present.
-//   openvla-libero  OpenVLA-OFT on LIBERO: an 8 x 7 chunk of normalised actions (q01/q99 from
-//                   --bounds), base-frame delta position, axis-angle delta, gripper invariant;
+//   libero          LIBERO chunks in the environment's units: base-frame delta position,
+//                   axis-angle delta, gripper invariant, no normalisation; what OpenVLA-OFT's
+//                   server and openpi's LIBERO policy send (both un-normalise before answering);
 //                   approximate (LIBERO's agent view is a perspective camera).
+//   openvla-libero  the same chunk normalised (q01/q99 from --bounds), as OpenVLA-OFT's action
+//                   head outputs it before _unnormalize_actions; approximate.
 //   rt1             RT-1 (fractal20220817_data): world_vector, rotation_delta as base-frame
 //                   roll-pitch-yaw deltas, gripper; approximate (perspective camera).
 //   pusht           Diffusion Policy Push-T: a chunk of 2-D absolute targets in env units

@@ -111,6 +111,8 @@ class Schema {
   const Calibration* calibration() const { return m_calibration ? &*m_calibration : nullptr; }
   // True when a normalisation waits for bounds from the command line; set_bounds() gives them.
   bool needs_bounds() const;
+  // True when the schema has a normalisation (its values are normalised, not in env units).
+  bool normalizes() const { return !m_normalizations.empty(); }
   // True when a field needs the pixel-to-world calibration.
   bool needs_world() const;
   void set_bounds(const Bounds& bounds, const std::string& source);

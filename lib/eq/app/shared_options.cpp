@@ -127,7 +127,8 @@ void validate_batch_options(const BatchOptions& o, const CLI::App& app,
 
 void add_schema_options(CLI::App& app, action::WorldOptions& o) {
   app.add_option("--preset", o.preset,
-                 "the schema of a published policy: cliport, openvla-libero, rt1, pusht, rlbench "
+                 "the schema of a published policy: cliport, libero, openvla-libero, rt1, pusht, "
+                 "rlbench "
                  "(see eq-uncanon(1), PRESETS)")
       ->type_name("NAME");
   app.add_option("--bounds", o.bounds,
