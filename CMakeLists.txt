@@ -233,30 +233,23 @@ endif()
 install(TARGETS eq-dataset RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 list(APPEND EQ_TOOLS eq-dataset)
 # eq-serve, the policy-server proxy: lib/eq/serve/ compiled into its own library that only
-# eq-serve links, so the HTTP, websocket and msgpack libraries reach no other tool. Optional:
-# without Debian's libcpp-httplib-dev, libssl-dev (base64), libwebsocketpp-dev, libasio-dev and
-# libmsgpack-cxx-dev it is not built and its tests exit 77. websocket_relay.cpp, the one
-# translation unit with websocketpp and asio, is C++17: websocketpp 0.8 does not compile as C++20.
+# eq-serve links, so the HTTP, websocket, TLS and msgpack libraries reach no other tool.
+# Optional: without Debian's libcpp-httplib-dev, libssl-dev (base64, SHA-1, TLS to wss://
+# upstreams), libasio-dev (the websocket relay, RFC 6455 written in lib/eq/serve/) and
+# libmsgpack-cxx-dev it is not built and its tests exit 77.
 set(EQ_SERVE AUTO CACHE STRING "Build eq-serve: AUTO (when its libraries are found), ON or OFF")
 if(NOT EQ_SERVE STREQUAL "OFF")
   pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
-  find_package(OpenSSL QUIET COMPONENTS Crypto)
+  find_package(OpenSSL QUIET COMPONENTS Crypto SSL)
   find_package(msgpack QUIET CONFIG)
-  find_path(EQ_WEBSOCKETPP_INCLUDE websocketpp/server.hpp)
   find_path(EQ_ASIO_INCLUDE asio.hpp)
-  if(HTTPLIB_FOUND AND OpenSSL_FOUND AND TARGET msgpackc-cxx AND EQ_WEBSOCKETPP_INCLUDE
-     AND EQ_ASIO_INCLUDE)
-    add_library(eqserve_ws STATIC lib/eq/serve/websocket_relay.cpp)
-    set_target_properties(eqserve_ws PROPERTIES CXX_STANDARD 17)
-    target_include_directories(eqserve_ws PRIVATE lib)
-    target_include_directories(eqserve_ws SYSTEM PRIVATE ${EQ_WEBSOCKETPP_INCLUDE} ${EQ_ASIO_INCLUDE})
-    target_compile_definitions(eqserve_ws PRIVATE ASIO_STANDALONE _WEBSOCKETPP_CPP11_STL_)
-    target_link_libraries(eqserve_ws PRIVATE eq_warnings Threads::Threads)
+  if(HTTPLIB_FOUND AND OpenSSL_FOUND AND TARGET msgpackc-cxx AND EQ_ASIO_INCLUDE)
     file(GLOB EQ_SERVE_SOURCES CONFIGURE_DEPENDS lib/eq/serve/*.cpp)
-    list(FILTER EQ_SERVE_SOURCES EXCLUDE REGEX "/websocket_relay\\.cpp$")
     add_library(eqserve STATIC ${EQ_SERVE_SOURCES})
-    target_link_libraries(eqserve PUBLIC eqlib eqserve_ws PRIVATE eq_warnings PkgConfig::HTTPLIB
-                          OpenSSL::Crypto msgpackc-cxx Threads::Threads)
+    target_include_directories(eqserve SYSTEM PUBLIC ${EQ_ASIO_INCLUDE})
+    target_compile_definitions(eqserve PUBLIC ASIO_STANDALONE ASIO_NO_DEPRECATED)
+    target_link_libraries(eqserve PUBLIC eqlib OpenSSL::SSL OpenSSL::Crypto PRIVATE eq_warnings
+                          PkgConfig::HTTPLIB msgpackc-cxx Threads::Threads)
     add_executable(eq-serve tools/eq-serve.cpp lib/eq/app/serve.cpp)
     target_link_libraries(eq-serve PRIVATE eqserve eqapp CLI11::CLI11 eq_warnings)
     if(EQ_PLUGINS)
@@ -264,13 +257,13 @@ if(NOT EQ_SERVE STREQUAL "OFF")
     endif()
     install(TARGETS eq-serve RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
     list(APPEND EQ_TOOLS eq-serve)
-    message(STATUS "eq-serve: built (cpp-httplib ${HTTPLIB_VERSION}, websocketpp, msgpack-cxx)")
+    message(STATUS "eq-serve: built (cpp-httplib ${HTTPLIB_VERSION}, asio, OpenSSL, msgpack-cxx)")
   elseif(EQ_SERVE STREQUAL "ON")
     message(FATAL_ERROR "EQ_SERVE=ON but a library is missing (install libcpp-httplib-dev "
-                        "libssl-dev libwebsocketpp-dev libasio-dev libmsgpack-cxx-dev)")
+                        "libssl-dev libasio-dev libmsgpack-cxx-dev)")
   else()
     message(STATUS "eq-serve: not built (apt-get install libcpp-httplib-dev libssl-dev "
-                   "libwebsocketpp-dev libasio-dev libmsgpack-cxx-dev)")
+                   "libasio-dev libmsgpack-cxx-dev)")
   endif()
 endif()
 

@@ -4,8 +4,9 @@
 # race: it reads the second request of every connection and closes without answering) costs
 # the client nothing: the request is sent again on a new connection, every client request gets
 # the policy's action, and stderr stays quiet. A failure on a new connection is not retried
-# (drop: every connection closed unanswered): the client gets the protocol's "error", the
-# server sees exactly one connection per request, and the proxy says so in one line each.
+# (drop: every connection closed unanswered): the client gets a gateway's 502 (the server gave
+# no answer to pass on), the server sees exactly one connection per request, and the proxy says
+# so in one line each.
 here=${EQ_SOURCE_DIR:?}/tests/cli/serve
 source "$here/common.inc"
 need_serve
@@ -19,7 +20,7 @@ start_closing() {  # MODE: sets $server
 }
 
 # CLIENT URL N: N requests, one after the other on one kept-alive connection; prints one line
-# per answer, "action X Y" (the first two components) or "error".
+# per answer, "action X Y" (the first two components) or "502".
 client() {
   "$python" - "$1" "$2" <<'PY'
 import os, sys
@@ -32,9 +33,12 @@ session = requests.Session()
 for _ in range(n):
     r = session.post(url + "/act", data=jsonnp.dumps({"image": image, "instruction": "pick"}),
                      headers={"Content-Type": "application/json"}, timeout=10)
+    if r.status_code == 502:
+        print("502")
+        continue
     assert r.status_code == 200, r.status_code
     answer = jsonnp.loads(r.text)
-    print("error" if isinstance(answer, str) else "action %.3f %.3f" % (answer[0], answer[1]))
+    print("action %.3f %.3f" % (answer[0], answer[1]))
 PY
 }
 
@@ -50,12 +54,12 @@ read -r connections requests answered <"$tmp/counts"
   fail "race: the server saw $connections connections, $requests requests, answered $answered"
 stop_proxy TERM
 [ "$proxy_status" -eq 0 ] || fail "eq-serve exited $proxy_status after SIGTERM"
-if grep -v -e "listening on" -e "^eq-serve: stopped" "$proxy_err" | grep -q .; then fail "race: stderr: $(cat "$proxy_err")"; fi
+if grep -v -e "listening on" -e "^eq-serve: stopped" -e " read as H x W x C" "$proxy_err" | grep -q .; then fail "race: stderr: $(cat "$proxy_err")"; fi
 
 start_closing drop
 start_proxy -p openvla -u "$server" -f '/action=pixel_vector,slice=[0,2]'
 client "$proxy" 3 >"$tmp/drop.out" || fail "the client failed: $(cat "$tmp/drop.out")"
-[ "$(grep -c '^error$' "$tmp/drop.out")" -eq 3 ] || fail "drop: $(cat "$tmp/drop.out")"
+[ "$(grep -c '^502$' "$tmp/drop.out")" -eq 3 ] || fail "drop: $(cat "$tmp/drop.out")"
 read -r connections requests answered <"$tmp/counts"
 [ "$connections $requests $answered" = "3 3 0" ] ||
   fail "drop: the server saw $connections connections, $requests requests, answered $answered"

@@ -2,6 +2,9 @@
 
 #include <openssl/evp.h>
 
+#include <algorithm>
+#include <array>
+#include <cstdint>
 #include <limits>
 
 #include "eq/error.hpp"
@@ -55,6 +58,75 @@ std::string decode_base64(std::string_view text, std::size_t limit, const std::s
   }
   bytes.resize(size);
   return bytes;
+}
+
+std::string decode_base64_python(std::string_view text, std::size_t limit,
+                                 const std::string& where) {
+  static const std::array<std::int8_t, 256> table = [] {
+    std::array<std::int8_t, 256> t{};
+    t.fill(-1);
+    const char* alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    for (int i = 0; i < 64; ++i) {
+      t[static_cast<unsigned char>(alphabet[i])] = static_cast<std::int8_t>(i);
+    }
+    return t;
+  }();
+  std::string out;
+  out.reserve(std::min(limit, text.size() / 4 * 3 + 3));
+  int quad = 0;  // position in the group of four
+  int pads = 0;
+  unsigned left = 0;
+  std::size_t data_chars = 0;
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x80) {
+      throw Error(where + ": base64 text with a character that is not ASCII");
+    }
+    if (c == '=') {
+      if (quad >= 2 && quad + ++pads >= 4) {
+        return out;  // a padding that completes the group ends the data
+      }
+      continue;
+    }
+    const int v = table[c];
+    if (v < 0) {
+      continue;
+    }
+    pads = 0;
+    ++data_chars;
+    const auto u = static_cast<unsigned>(v);
+    switch (quad) {
+      case 0:
+        left = u;
+        quad = 1;
+        break;
+      case 1:
+        out.push_back(static_cast<char>((left << 2) | (u >> 4)));
+        left = u & 0x0f;
+        quad = 2;
+        break;
+      case 2:
+        out.push_back(static_cast<char>((left << 4) | (u >> 2)));
+        left = u & 0x03;
+        quad = 3;
+        break;
+      default:
+        out.push_back(static_cast<char>((left << 6) | u));
+        quad = 0;
+        break;
+    }
+    if (out.size() > limit) {
+      throw Error(where + ": base64 data over the limit of " + std::to_string(limit) + " bytes");
+    }
+  }
+  if (quad == 1) {
+    throw Error(where + ": invalid base64: the number of data characters (" +
+                std::to_string(data_chars) + ") cannot be 1 more than a multiple of 4");
+  }
+  if (quad != 0) {
+    throw Error(where + ": invalid base64: incorrect padding");
+  }
+  return out;
 }
 
 }  // namespace eq::serve

@@ -16,13 +16,16 @@
 #include <memory>
 #include <mutex>
 #include <opencv2/core.hpp>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "eq/action/json.hpp"
 #include "eq/action/schema.hpp"
 #include "eq/orbit.hpp"
 #include "eq/record.hpp"
 #include "eq/score/scorer.hpp"
+#include "eq/serve/ndarray.hpp"
 
 namespace eq::serve {
 
@@ -56,6 +59,11 @@ class ActionMapper {
  public:
   explicit ActionMapper(action::Schema schema) : m_schema(std::move(schema)) {}
 
+  // The schema's world map is an approximation (its calibration says why: a perspective camera):
+  // eq-serve warns once and marks every logged step, as eq-uncanon marks its actions.
+  bool approximate() const;
+  std::string approximation() const;
+
   // The canonical-frame action mapped into the frame of the record's input. Throws eq::Error
   // naming the field when the action does not fit the schema.
   action::Json to_observation(const action::Json& canonical, const TransformRecord& record) const;
@@ -63,6 +71,18 @@ class ActionMapper {
 
  private:
   action::Schema m_schema;
+};
+
+// Says once on stderr, per image member, how its array was read (H x W x C or C x H x W, and
+// whether detected or given with --layout); thread-safe.
+class LayoutNotes {
+ public:
+  void note(const std::string& pointer, const std::vector<std::int64_t>& shape, ImageLayout read,
+            ImageLayout asked);
+
+ private:
+  std::mutex m_mutex;
+  std::set<std::string> m_said;
 };
 
 }  // namespace eq::serve

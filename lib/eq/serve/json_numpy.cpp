@@ -1,6 +1,5 @@
 #include "eq/serve/json_numpy.hpp"
 
-#include "eq/error.hpp"
 #include "eq/serve/base64.hpp"
 
 namespace eq::serve {
@@ -33,40 +32,181 @@ bool is_numpy_object(const OJson& value) {
   return value.is_object() && value.contains("__numpy__");
 }
 
+namespace {
+
+// Whether numpy's np.dtype() reads `text` (descr_to_dtype does for a string): a type code with
+// an optional byte order and item size ("<f8", "|u1", "<c16", "S5", "?"), or a name.
+bool numpy_knows_dtype(const std::string& text) {
+  std::string s = text;
+  if (!s.empty() && (s[0] == '<' || s[0] == '>' || s[0] == '|' || s[0] == '=')) {
+    s.erase(0, 1);
+  }
+  if (s.empty()) {
+    return false;
+  }
+  const std::string codes = "?bBhHiIlLqQpPefdgFDGSaUVOMmc";
+  if (s.size() == 1 && codes.find(s[0]) != std::string::npos) {
+    return true;
+  }
+  if (std::string("biufcSaUVmM").find(s[0]) != std::string::npos && s.size() > 1) {
+    const bool digits = s.find_first_not_of("0123456789", 1) == std::string::npos;
+    if (digits) {
+      return true;
+    }
+  }
+  for (const char* name :
+       {"bool",       "int8",       "int16",   "int32",   "int64",   "uint8",    "uint16",
+        "uint32",     "uint64",     "float16", "float32", "float64", "float128", "complex64",
+        "complex128", "complex256", "str",     "bytes",   "object",  "half",     "single",
+        "double",     "longdouble", "int",     "float",   "complex"}) {
+    if (s == name) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// The shape json-numpy reshapes to: a list of sizes (one of them may be -1, inferred from the
+// data), or one size.
+std::vector<std::int64_t> numpy_shape(const OJson& shape, const std::string& at) {
+  std::vector<std::int64_t> out;
+  if (shape.is_number_integer()) {
+    out.push_back(shape.get<std::int64_t>());
+  } else if (shape.is_array()) {
+    for (const auto& n : shape) {
+      if (!n.is_number_integer()) {
+        throw NumpyDecodeError(at + ": \"shape\" must hold integers, not " + n.dump());
+      }
+      out.push_back(n.get<std::int64_t>());
+    }
+  } else {
+    throw NumpyDecodeError(at + ": \"shape\" must be an array of sizes, not " + shape.dump());
+  }
+  int inferred = 0;
+  for (const auto n : out) {
+    if (n == -1) {
+      ++inferred;
+    } else if (n < 0) {
+      throw NumpyDecodeError(at + ": \"shape\" has a negative size (" + std::to_string(n) + ")");
+    }
+  }
+  if (inferred > 1) {
+    throw NumpyDecodeError(at + ": \"shape\" can only infer one size (-1)");
+  }
+  return out;
+}
+
+// The empty shape (and 0, false, null) asks for element 0: json-numpy's scalar.
+bool numpy_scalar_shape(const OJson& shape) {
+  return (shape.is_array() && shape.empty()) || shape.is_null() ||
+         (shape.is_boolean() && !shape.get<bool>()) ||
+         (shape.is_number_integer() && shape.get<std::int64_t>() == 0);
+}
+
+std::string numpy_data(const std::string& text, std::size_t limit, const std::string& at) {
+  // The common case (what numpy wrote): plain base64 with its padding, decoded by OpenSSL;
+  // anything else the way Python decodes it.
+  const std::size_t pad = text.find('=');
+  const bool plain =
+      text.size() % 4 == 0 && (pad == std::string::npos || pad + 2 >= text.size()) &&
+      text.find_first_not_of(
+          "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+          "0123456789+/=") == std::string::npos &&
+      (pad == std::string::npos || text.find_first_not_of('=', pad) == std::string::npos);
+  try {
+    if (plain) {
+      try {
+        return decode_base64(text, limit, at);
+      } catch (const Error&) {
+      }
+    }
+    return decode_base64_python(text, limit, at);
+  } catch (const Error& e) {
+    throw NumpyDecodeError(e.what());
+  }
+}
+
+}  // namespace
+
 NdArray decode_numpy_object(const OJson& value, std::size_t limit, const std::string& where) {
   const std::string at = where.empty() ? "the document" : where;
   const auto data = value.find("__numpy__");
   const auto dtype = value.find("dtype");
   const auto shape = value.find("shape");
   if (data == value.end() || !data->is_string()) {
-    throw Error(at + ": a json-numpy array needs \"__numpy__\": a base64 string");
+    throw NumpyDecodeError(at + ": a json-numpy array needs \"__numpy__\": a base64 string");
   }
-  if (dtype == value.end() || !dtype->is_string()) {
-    throw Error(at + ": a json-numpy array needs \"dtype\": a string");
+  if (dtype == value.end() || !(dtype->is_string() || dtype->is_array())) {
+    throw NumpyDecodeError(at + ": a json-numpy array needs \"dtype\": a string");
   }
-  if (shape == value.end() || !shape->is_array()) {
-    throw Error(at + ": a json-numpy array needs \"shape\": an array of sizes");
+  if (dtype->is_array()) {
+    throw Error(at + ": a structured dtype " + dtype->dump() + " (not an array of numbers)");
   }
   NdArray array;
   array.dtype = dtype->get<std::string>();
-  for (const auto& n : *shape) {
-    if (!n.is_number_integer()) {
-      throw Error(at + ": \"shape\" must hold integers, not " + n.dump());
-    }
-    array.shape.push_back(n.get<std::int64_t>());
+  if (!numpy_knows_dtype(array.dtype)) {
+    throw NumpyDecodeError(at + ": " + quote(array.dtype) + " is not a numpy dtype");
   }
-  std::size_t bytes = 0;
-  try {
-    bytes = array_bytes(array.shape, dtype_item_size(array.dtype), limit);
-  } catch (const Error& e) {
-    throw Error(at + ": " + e.what());
+  if (shape == value.end()) {
+    throw NumpyDecodeError(at + ": a json-numpy array needs \"shape\": an array of sizes");
+  }
+  const bool scalar = numpy_scalar_shape(*shape);
+  std::vector<std::int64_t> sizes = scalar ? std::vector<std::int64_t>{} : numpy_shape(*shape, at);
+  const std::size_t item = dtype_item_size_or_zero(array.dtype);
+  if (item == 0) {
+    throw Error(at + ": unsupported dtype " + quote(array.dtype) +
+                " (bool, unsigned and signed integers, float32 and float64 are; little-endian)");
+  }
+  // The shape's size is checked against the limit before decoding (array_bytes); the decoder
+  // stops at the limit too.
+  if (!sizes.empty()) {
+    std::vector<std::int64_t> known_sizes;
+    for (const auto n : sizes) {
+      known_sizes.push_back(n == -1 ? 1 : n);
+    }
+    try {
+      (void)array_bytes(known_sizes, item, limit);
+    } catch (const Error& e) {
+      throw Error(at + ": " + e.what());
+    }
   }
   const auto& text = data->get_ref<const std::string&>();
-  if (decoded_base64_size(text) != bytes) {
-    throw Error(at + ": " + std::to_string(decoded_base64_size(text)) +
-                " bytes of data for a shape and dtype of " + std::to_string(bytes) + " bytes");
+  array.data = numpy_data(text, limit, at);
+  if (array.data.size() % item != 0) {
+    throw NumpyDecodeError(at + ": " + std::to_string(array.data.size()) +
+                           " bytes of data are not a whole number of " + quote(array.dtype) +
+                           " items");
   }
-  array.data = decode_base64(text, limit, at);
+  const std::size_t count = array.data.size() / item;
+  if (scalar) {
+    if (count == 0) {
+      throw NumpyDecodeError(at + ": a scalar without data");
+    }
+    array.data.resize(item);  // element 0
+    return array;
+  }
+  std::size_t known = 1;
+  for (const auto n : sizes) {
+    if (n != -1) {
+      known *= static_cast<std::size_t>(n);
+    }
+  }
+  for (auto& n : sizes) {
+    if (n == -1) {
+      if (known == 0 || count % known != 0) {
+        throw NumpyDecodeError(at + ": cannot infer the size -1 of \"shape\" from " +
+                               std::to_string(count) + " items");
+      }
+      n = static_cast<std::int64_t>(count / known);
+      known = count;
+    }
+  }
+  if (known != count) {
+    throw NumpyDecodeError(at + ": " + std::to_string(array.data.size()) +
+                           " bytes of data for a shape and dtype of " +
+                           std::to_string(known * item) + " bytes");
+  }
+  array.shape = std::move(sizes);
   return array;
 }
 

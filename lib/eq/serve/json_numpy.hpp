@@ -5,18 +5,31 @@
 // (dtype as numpy's dtype descriptor; shape [] for a scalar). The decoder of json-numpy turns
 // every object that has a "__numpy__" member into an array, wherever it is in a document.
 //
-// decode_numpy_object checks the member types, the dtype (ndarray.hpp), and that the base64
-// decodes to exactly count * item size bytes, all before the data is allocated: `limit` bounds
-// the data. Errors are eq::Error naming `where` (a JSON Pointer into the request or answer).
+// decode_numpy_object decodes as json-numpy's object_hook does (json_numpy 2.1.0: base64.
+// b64decode, which skips characters outside the alphabet; numpy.lib.format.descr_to_dtype;
+// numpy.frombuffer; reshape, or element 0 for an empty shape) and checks the member types, the
+// dtype (ndarray.hpp) and the data's size against the shape before the data is allocated:
+// `limit` bounds the data. An object json-numpy itself cannot decode (the data is not base64 of
+// a whole number of items of the shape, "__numpy__", "dtype" or "shape" missing or of the wrong
+// type, a dtype numpy does not know) throws NumpyDecodeError: the servers' FastAPI fails there,
+// before their handler, and answers 400. An array that decodes but of a dtype the proxy does not
+// handle (numpy's complex, strings, big-endian, ...) throws eq::Error. Both name `where` (a JSON
+// Pointer into the request or answer).
 
 #include <cstddef>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "eq/error.hpp"
 #include "eq/serve/ndarray.hpp"
 
 namespace eq::serve {
+
+class NumpyDecodeError : public Error {
+ public:
+  using Error::Error;
+};
 
 bool is_numpy_object(const nlohmann::ordered_json& value);
 NdArray decode_numpy_object(const nlohmann::ordered_json& value, std::size_t limit,

@@ -2,6 +2,8 @@
 
 #include <msgpack.hpp>
 
+#include <algorithm>
+
 #include "eq/error.hpp"
 
 namespace eq::serve {
@@ -190,6 +192,64 @@ void mp_repack(Packer& pk, const msgpack::object& o, const OJson& v, const std::
   pk.pack(o);  // strings, bin, booleans, nil, numpy scalars: as they were
 }
 
+// Every uint8 array of 2 or 3 axes under `o`, as JSON Pointers.
+void mp_image_pointers(const msgpack::object& o, const std::string& at,
+                       std::vector<std::string>& out) {
+  if (mp_is_ndarray(o)) {
+    const msgpack::object* dtype = mp_member(o, "dtype");
+    const msgpack::object* shape = mp_member(o, "shape");
+    if (dtype && mp_is_text(*dtype) && is_uint8_dtype(mp_text(*dtype)) && shape &&
+        shape->type == msgpack::type::ARRAY &&
+        (shape->via.array.size == 2 || shape->via.array.size == 3)) {
+      out.push_back(at);
+    }
+    return;
+  }
+  if (o.type != msgpack::type::MAP || mp_is_npgeneric(o)) {
+    return;
+  }
+  for (std::uint32_t i = 0; i < o.via.map.size; ++i) {
+    const auto& kv = o.via.map.ptr[i];
+    if (mp_is_text(kv.key)) {
+      MemberPath one;
+      one.keys = {mp_text(kv.key)};
+      mp_image_pointers(kv.val, at + one.pointer(), out);
+    }
+  }
+}
+
+// Packs `o` (at the keys `at`) with each value named by `replaced` swapped for its array.
+void mp_pack_replacing(Packer& pk, const msgpack::object& o, std::vector<std::string>& at,
+                       const std::vector<std::pair<MemberPath, NdArray>>& replaced) {
+  for (const auto& [path, array] : replaced) {
+    if (path.keys == at) {
+      mp_pack_ndarray(pk, array);
+      return;
+    }
+  }
+  bool below = false;  // a replaced value lies inside `o`
+  for (const auto& entry : replaced) {
+    const auto& keys = entry.first.keys;
+    below = below || (keys.size() > at.size() && std::equal(at.begin(), at.end(), keys.begin()));
+  }
+  if (!below || o.type != msgpack::type::MAP || mp_is_ndarray(o) || mp_is_npgeneric(o)) {
+    pk.pack(o);
+    return;
+  }
+  pk.pack_map(o.via.map.size);
+  for (std::uint32_t i = 0; i < o.via.map.size; ++i) {
+    const auto& kv = o.via.map.ptr[i];
+    pk.pack(kv.key);
+    if (!mp_is_text(kv.key)) {
+      pk.pack(kv.val);
+      continue;
+    }
+    at.push_back(mp_text(kv.key));
+    mp_pack_replacing(pk, kv.val, at, replaced);
+    at.pop_back();
+  }
+}
+
 }  // namespace
 
 struct MsgpackDocument::Impl {
@@ -220,28 +280,56 @@ bool MsgpackDocument::is_map() const {
   return m_impl->handle.get().type == msgpack::type::MAP;
 }
 
-bool MsgpackDocument::has(const std::string& key) const {
-  return mp_member(m_impl->handle.get(), key) != nullptr;
+bool MsgpackDocument::is_array() const {
+  return mp_is_ndarray(m_impl->handle.get());
 }
 
-bool MsgpackDocument::has_array(const std::string& key) const {
-  const msgpack::object* o = mp_member(m_impl->handle.get(), key);
+namespace {
+
+const msgpack::object* mp_find(const msgpack::object& root, const MemberPath& path) {
+  const msgpack::object* at = &root;
+  for (const auto& key : path.keys) {
+    if (mp_is_ndarray(*at) || mp_is_npgeneric(*at)) {
+      return nullptr;
+    }
+    at = mp_member(*at, key);
+    if (!at) {
+      return nullptr;
+    }
+  }
+  return at;
+}
+
+}  // namespace
+
+bool MsgpackDocument::has(const MemberPath& path) const {
+  return mp_find(m_impl->handle.get(), path) != nullptr;
+}
+
+bool MsgpackDocument::has_array(const MemberPath& path) const {
+  const msgpack::object* o = mp_find(m_impl->handle.get(), path);
   return o && mp_is_ndarray(*o);
 }
 
-NdArray MsgpackDocument::array(const std::string& key) const {
-  const msgpack::object* o = mp_member(m_impl->handle.get(), key);
+NdArray MsgpackDocument::array(const MemberPath& path) const {
+  const msgpack::object* o = mp_find(m_impl->handle.get(), path);
   if (!o || !mp_is_ndarray(*o)) {
-    throw Error("the request's " + quote(key) + " is not a msgpack-numpy array");
+    throw Error("the request's " + path.display() + " is not a msgpack-numpy array");
   }
-  return mp_ndarray(*o, "/" + key);
+  return mp_ndarray(*o, path.display());
 }
 
-std::optional<std::string> MsgpackDocument::string(const std::string& key) const {
-  const msgpack::object* o = mp_member(m_impl->handle.get(), key);
+std::optional<std::string> MsgpackDocument::string(const MemberPath& path) const {
+  const msgpack::object* o = mp_find(m_impl->handle.get(), path);
   if (!o || o->type != msgpack::type::STR)
     return std::nullopt;
   return mp_text(*o);
+}
+
+std::vector<std::string> MsgpackDocument::image_pointers() const {
+  std::vector<std::string> out;
+  mp_image_pointers(m_impl->handle.get(), "", out);
+  return out;
 }
 
 OJson MsgpackDocument::to_json() const {
@@ -249,28 +337,11 @@ OJson MsgpackDocument::to_json() const {
 }
 
 std::string MsgpackDocument::pack_with(
-    const std::vector<std::pair<std::string, NdArray>>& replaced) const {
-  const msgpack::object& map = m_impl->handle.get();
+    const std::vector<std::pair<MemberPath, NdArray>>& replaced) const {
   msgpack::sbuffer buffer;
   Packer pk(&buffer);
-  pk.pack_map(map.via.map.size);
-  for (std::uint32_t i = 0; i < map.via.map.size; ++i) {
-    const auto& kv = map.via.map.ptr[i];
-    pk.pack(kv.key);
-    const NdArray* with = nullptr;
-    if (mp_is_text(kv.key)) {
-      const std::string key = mp_text(kv.key);
-      for (const auto& [name, array] : replaced) {
-        if (name == key)
-          with = &array;
-      }
-    }
-    if (with) {
-      mp_pack_ndarray(pk, *with);
-    } else {
-      pk.pack(kv.val);
-    }
-  }
+  std::vector<std::string> at;
+  mp_pack_replacing(pk, m_impl->handle.get(), at, replaced);
   return std::string(buffer.data(), buffer.size());
 }
 

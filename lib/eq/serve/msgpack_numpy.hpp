@@ -21,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "eq/serve/member_path.hpp"
 #include "eq/serve/ndarray.hpp"
 
 namespace eq::serve {
@@ -35,18 +36,22 @@ class MsgpackDocument {
   MsgpackDocument& operator=(MsgpackDocument&&) noexcept;
 
   bool is_map() const;
-  // The top-level map's member `key` (str or bin key): whether it is there, and whether it is
-  // a msgpack-numpy array.
-  bool has(const std::string& key) const;
-  bool has_array(const std::string& key) const;
-  // The array at top-level `key`; throws eq::Error unless it is one.
-  NdArray array(const std::string& key) const;
-  // The string at top-level `key`, or empty when there is none or it is not a string.
-  std::optional<std::string> string(const std::string& key) const;
+  // The whole message is one msgpack-numpy array (vLLM-Omni answers a bare chunk).
+  bool is_array() const;
+  // The value at `path` (member_path.hpp: keys into nested maps, str or bin keys): whether it
+  // is there, and whether it is a msgpack-numpy array.
+  bool has(const MemberPath& path) const;
+  bool has_array(const MemberPath& path) const;
+  // The array at `path`; throws eq::Error unless it is one.
+  NdArray array(const MemberPath& path) const;
+  // The string at `path`, or empty when there is none or it is not a string.
+  std::optional<std::string> string(const MemberPath& path) const;
+  // The JSON Pointers of the arrays that could be images (uint8, 2 or 3 axes), in order.
+  std::vector<std::string> image_pointers() const;
 
   nlohmann::ordered_json to_json() const;
-  // The message with the top-level members of `replaced` (arrays) in place of the originals.
-  std::string pack_with(const std::vector<std::pair<std::string, NdArray>>& replaced) const;
+  // The message with the values at the paths of `replaced` (arrays) in place of the originals.
+  std::string pack_with(const std::vector<std::pair<MemberPath, NdArray>>& replaced) const;
   // The message with every array and number taken from `values` (see above).
   std::string repack(const nlohmann::ordered_json& values) const;
 

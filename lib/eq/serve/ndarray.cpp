@@ -17,6 +17,9 @@ struct NdKind {
 };
 
 NdKind ndarray_kind(const std::string& dtype) {
+  if (is_uint8_dtype(dtype)) {
+    return {'u', 1};
+  }
   const bool order_ok =
       dtype.size() == 3 && (dtype[0] == '<' || dtype[0] == '|' || dtype[0] == '=');
   if (order_ok) {
@@ -163,6 +166,17 @@ std::size_t dtype_item_size(const std::string& dtype) {
   return ndarray_kind(dtype).size;
 }
 
+std::size_t dtype_item_size_or_zero(const std::string& dtype) {
+  if (is_uint8_dtype(dtype)) {
+    return 1;
+  }
+  try {
+    return ndarray_kind(dtype).size;
+  } catch (const Error&) {
+    return 0;
+  }
+}
+
 std::size_t array_bytes(const std::vector<std::int64_t>& shape, std::size_t item_size,
                         std::size_t limit) {
   std::size_t bytes = item_size;
@@ -203,39 +217,142 @@ NdArray from_json(const nlohmann::ordered_json& value, const std::string& dtype,
   return array;
 }
 
-cv::Mat to_image(const NdArray& array, const std::string& where) {
-  if (array.dtype != "|u1" && array.dtype != "<u1" && array.dtype != "=u1") {
+bool is_uint8_dtype(const std::string& dtype) {
+  // numpy's spellings of uint8 (np.dtype accepts each): the descr json-numpy and dtype.str
+  // write, and the names a client may write by hand.
+  for (const char* name : {"|u1", "<u1", ">u1", "=u1", "u1", "uint8", "B", "|B", "=B", "<B"}) {
+    if (dtype == name) {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string layout_name(ImageLayout layout) {
+  switch (layout) {
+    case ImageLayout::hwc:
+      return "hwc";
+    case ImageLayout::chw:
+      return "chw";
+    case ImageLayout::detect:
+      break;
+  }
+  return "detect";
+}
+
+namespace {
+
+std::string shape_text(const std::vector<std::int64_t>& s) {
+  std::string text;
+  for (const auto n : s)
+    text += (text.empty() ? "" : ", ") + std::to_string(n);
+  return "[" + text + "]";
+}
+
+bool channel_count(std::int64_t n) {
+  return n >= 1 && n <= 4;
+}
+
+}  // namespace
+
+ImageArray to_image(const NdArray& array, ImageLayout layout, const std::string& where) {
+  if (!is_uint8_dtype(array.dtype)) {
     throw Error(where + ": an image must be uint8 (dtype '|u1'), not " + quote(array.dtype));
   }
   const auto& s = array.shape;
-  const bool grey = s.size() == 2;
-  if (!(grey || (s.size() == 3 && s[2] >= 1 && s[2] <= 4)) || s[0] < 1 || s[1] < 1 ||
-      s[0] > std::numeric_limits<int>::max() || s[1] > std::numeric_limits<int>::max()) {
-    std::string shape;
-    for (const auto n : s)
-      shape += (shape.empty() ? "" : ", ") + std::to_string(n);
-    throw Error(where + ": an image must have the shape [H, W] or [H, W, C] with C 1 to 4, not [" +
-                shape + "]");
+  ImageArray out;
+  out.layout = ImageLayout::hwc;
+  if (s.size() == 3) {
+    const bool hwc = channel_count(s[2]);
+    const bool chw = channel_count(s[0]);
+    if (layout == ImageLayout::detect) {
+      if (hwc && chw) {
+        throw Error(where + ": an image of shape " + shape_text(s) +
+                    " could be H x W x C or C x H x W: say which with --layout hwc or chw");
+      }
+      out.layout = chw ? ImageLayout::chw : ImageLayout::hwc;
+    } else {
+      out.layout = layout;
+    }
+    if (!(out.layout == ImageLayout::hwc ? hwc : chw)) {
+      throw Error(where + ": an image of shape " + shape_text(s) + " is not " +
+                  (out.layout == ImageLayout::hwc ? "H x W x C" : "C x H x W") + " with C 1 to 4" +
+                  (layout == ImageLayout::detect ? "" : " (--layout " + layout_name(layout) + ")"));
+    }
+    out.channel_axis = true;
+  } else if (s.size() != 2) {
+    throw Error(where +
+                ": an image must have the shape [H, W], [H, W, C] or [C, H, W] with C 1 "
+                "to 4, not " +
+                shape_text(s));
   }
-  const int channels = grey ? 1 : static_cast<int>(s[2]);
+  const bool first = out.layout == ImageLayout::chw;
+  const std::int64_t h = first ? s[1] : s[0];
+  const std::int64_t w = first ? s[2] : s[1];
+  const std::int64_t c = s.size() == 2 ? 1 : (first ? s[0] : s[2]);
+  if (h < 1 || w < 1 || h > std::numeric_limits<int>::max() ||
+      w > std::numeric_limits<int>::max()) {
+    throw Error(where + ": an image of shape " + shape_text(s) + " has no pixels");
+  }
   if (array.data.size() != array.count()) {
     throw Error(where + ": the image data does not match its shape");
   }
-  cv::Mat image(static_cast<int>(s[0]), static_cast<int>(s[1]), CV_8UC(channels));
-  std::memcpy(image.data, array.data.data(), array.data.size());
-  return image;
+  const int rows = static_cast<int>(h);
+  const int cols = static_cast<int>(w);
+  const int channels = static_cast<int>(c);
+  out.image = cv::Mat(rows, cols, CV_8UC(channels));
+  if (!first || channels == 1) {
+    std::memcpy(out.image.data, array.data.data(), array.data.size());
+    return out;
+  }
+  // Channel planes interleaved into pixels.
+  const std::size_t plane = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+  const auto* src = reinterpret_cast<const std::uint8_t*>(array.data.data());
+  for (int y = 0; y < rows; ++y) {
+    std::uint8_t* row = out.image.ptr<std::uint8_t>(y);
+    const std::size_t base = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
+    for (int x = 0; x < cols; ++x) {
+      for (int k = 0; k < channels; ++k) {
+        row[x * channels + k] = src[static_cast<std::size_t>(k) * plane + base + x];
+      }
+    }
+  }
+  return out;
 }
 
-NdArray from_image(const cv::Mat& image, bool channel_axis) {
+NdArray from_image(const cv::Mat& image, ImageLayout layout, bool channel_axis) {
   CV_Assert(image.depth() == CV_8U);
-  NdArray array{"|u1", {image.rows, image.cols}, {}};
-  if (image.channels() > 1 || channel_axis) {
-    array.shape.push_back(image.channels());
+  const int channels = image.channels();
+  const bool axis = channels > 1 || channel_axis;
+  const bool first = axis && layout == ImageLayout::chw;
+  NdArray array{"|u1", {}, {}};
+  if (first) {
+    array.shape = {channels, image.rows, image.cols};
+  } else {
+    array.shape = {image.rows, image.cols};
+    if (axis) {
+      array.shape.push_back(channels);
+    }
   }
   const std::size_t row = static_cast<std::size_t>(image.cols) * image.elemSize();
   array.data.resize(row * static_cast<std::size_t>(image.rows));
+  if (!first || channels == 1) {
+    for (int y = 0; y < image.rows; ++y) {
+      std::memcpy(array.data.data() + row * static_cast<std::size_t>(y), image.ptr(y), row);
+    }
+    return array;
+  }
+  const std::size_t plane =
+      static_cast<std::size_t>(image.rows) * static_cast<std::size_t>(image.cols);
+  auto* dst = reinterpret_cast<std::uint8_t*>(array.data.data());
   for (int y = 0; y < image.rows; ++y) {
-    std::memcpy(array.data.data() + row * static_cast<std::size_t>(y), image.ptr(y), row);
+    const std::uint8_t* src = image.ptr<std::uint8_t>(y);
+    const std::size_t base = static_cast<std::size_t>(y) * static_cast<std::size_t>(image.cols);
+    for (int x = 0; x < image.cols; ++x) {
+      for (int k = 0; k < channels; ++k) {
+        dst[static_cast<std::size_t>(k) * plane + base + x] = src[x * channels + k];
+      }
+    }
   }
   return array;
 }

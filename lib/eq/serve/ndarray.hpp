@@ -13,9 +13,9 @@
 //                         C++ cast (float64 -> float32 rounds to nearest), a value outside an
 //                         integer dtype's range or a non-finite value for an integer is an
 //                         eq::Error;
-//   to_image / from_image an 8-bit image H x W (grey) or H x W x C, C in 1..4, in the array's
-//                         channel order (RGB for the field's cameras), and back.
-
+//   to_image / from_image an 8-bit image H x W (grey), H x W x C or C x H x W (channel-first,
+//                         as openpi's ALOHA cameras), C in 1..4, in the array's channel order
+//                         (RGB for the field's cameras), and back in the same layout.
 #include <cstddef>
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -36,6 +36,8 @@ struct NdArray {
 
 // The item size of a dtype string, or throws eq::Error "unsupported dtype 'X'".
 std::size_t dtype_item_size(const std::string& dtype);
+// The same, 0 for a dtype the proxy does not handle; numpy's spellings of uint8 count as 1.
+std::size_t dtype_item_size_or_zero(const std::string& dtype);
 // The number of elements of `shape` times `item_size`, checked against overflow and against
 // `limit` bytes before anything is allocated; throws eq::Error naming the shape.
 std::size_t array_bytes(const std::vector<std::int64_t>& shape, std::size_t item_size,
@@ -46,9 +48,24 @@ nlohmann::ordered_json to_json(const NdArray& array);
 NdArray from_json(const nlohmann::ordered_json& value, const std::string& dtype,
                   const std::vector<std::int64_t>& shape, const std::string& where);
 
-// Throws eq::Error naming `where` unless the array is an 8-bit image (see above).
-cv::Mat to_image(const NdArray& array, const std::string& where);
-// The shape is [H, W, C], or [H, W] for one channel unless `channel_axis` asks for [H, W, 1].
-NdArray from_image(const cv::Mat& image, bool channel_axis);
+// How an image array holds its pixels: rows, columns, channels (H x W x C), or channels first
+// (C x H x W); `detect` tells them apart by the axis of 1 to 4 entries, and refuses a shape
+// where both the first and the last axis could be the channels (3 x 4 x 3).
+enum class ImageLayout { detect, hwc, chw };
+std::string layout_name(ImageLayout layout);  // "hwc", "chw", "detect"
+
+struct ImageArray {
+  cv::Mat image;                          // H x W, C channels
+  ImageLayout layout = ImageLayout::hwc;  // as the array held it (hwc for a grey H x W)
+  bool channel_axis = false;              // the array had a channel axis ([H, W, 1])
+};
+
+// numpy's spellings of uint8: "|u1" (json-numpy's and dtype.str), "<u1", "u1", "uint8", "B", ...
+bool is_uint8_dtype(const std::string& dtype);
+// Throws eq::Error naming `where` unless the array is an 8-bit image of the layout (see above).
+ImageArray to_image(const NdArray& array, ImageLayout layout, const std::string& where);
+// The shape is [H, W, C] (or [C, H, W] for chw), or [H, W] for one channel unless
+// `channel_axis` asks for the axis.
+NdArray from_image(const cv::Mat& image, ImageLayout layout, bool channel_axis);
 
 }  // namespace eq::serve

@@ -9,84 +9,191 @@ namespace {
 using OJson = nlohmann::ordered_json;
 using Kind = ProtocolError::Kind;
 
-OJson openvla_parse(const std::string& text, Kind kind, const std::string& what) {
-  OJson value = parse_json_blobs(text);
-  if (value.is_discarded()) {
-    throw ProtocolError(kind, what + " is not valid JSON");
+// FastAPI's 422 answers (fastapi/routing.py, request body parsing, with pydantic 2's error
+// form): one entry of the detail list.
+std::string openvla_unprocessable(const std::string& type, OJson loc, const std::string& msg,
+                                  OJson input, const OJson* ctx = nullptr) {
+  OJson entry = {
+      {"type", type}, {"loc", std::move(loc)}, {"msg", msg}, {"input", std::move(input)}};
+  if (ctx) {
+    entry["ctx"] = *ctx;
   }
-  return value;
+  return OJson{{"detail", OJson::array({entry})}}.dump();
 }
 
-// The image at `key` of the request, decoded; throws `invalid` naming the key.
-cv::Mat openvla_image(const OJson& request, const std::string& key, std::size_t limit,
-                      bool& channel_axis) {
-  const auto it = request.find(key);
-  if (it == request.end()) {
-    throw ProtocolError(Kind::invalid, "the request has no " + quote(key) + " (the camera image)");
+// The input FastAPI echoes in a 422, left out when it is long.
+OJson openvla_echo(const OJson& value) {
+  std::string text = value.dump();
+  return text.size() <= 1000 ? value : OJson("...");
+}
+
+// Why a text is not JSON, and where (as Python's json counts: the 0-based position).
+ProtocolError openvla_not_json(const std::string& text) {
+  std::string reason = "not valid JSON";
+  std::size_t position = 0;
+  try {
+    const OJson parsed = OJson::parse(text);
+    reason = "not valid JSON (" + std::string(parsed.type_name()) + ")";
+  } catch (const OJson::parse_error& e) {
+    reason = e.what();
+    const std::size_t cut = reason.find("] ");
+    if (cut != std::string::npos) {
+      reason = reason.substr(cut + 2);
+    }
+    position = e.byte > 0 ? e.byte - 1 : 0;
   }
-  if (!is_numpy_object(*it)) {
-    throw ProtocolError(Kind::invalid,
-                        "the request's " + quote(key) +
-                            " is not a json-numpy array (an object with \"__numpy__\")");
+  const OJson ctx = {{"error", reason}};
+  return ProtocolError(Kind::malformed, "the request body is not valid JSON (" + reason + ")",
+                       openvla_unprocessable("json_invalid", OJson::array({"body", position}),
+                                             "JSON decode error", OJson::object(), &ctx));
+}
+
+// FastAPI parses the body as JSON only when there is no Content-Type or it is application/json
+// or application/...+json; any other body is bytes, which are not a dictionary.
+bool openvla_json_media(const std::string& content_type) {
+  if (content_type.empty()) {
+    return true;
+  }
+  std::string type = content_type.substr(0, content_type.find(';'));
+  while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) {
+    type.pop_back();
+  }
+  for (char& c : type) {
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  if (type.rfind("application/", 0) != 0) {
+    return false;
+  }
+  const std::string subtype = type.substr(12);
+  return subtype == "json" ||
+         (subtype.size() > 5 && subtype.compare(subtype.size() - 5, 5, "+json") == 0);
+}
+
+OJson* openvla_member(OJson& request, const MemberPath& path) {
+  OJson* at = &request;
+  for (const auto& key : path.keys) {
+    if (!at->is_object() || is_numpy_object(*at)) {
+      return nullptr;
+    }
+    const auto it = at->find(key);
+    if (it == at->end()) {
+      return nullptr;
+    }
+    at = &*it;
+  }
+  return at;
+}
+
+// The image at `path`, decoded as json-numpy and read in its layout; throws ProtocolError:
+// undecodable when json-numpy could not decode it (`double_encoded`: invalid, the handler's own
+// json.loads fails), invalid when it is not an image.
+ImageArray openvla_image(const OJson& value, const MemberPath& path, ImageLayout layout,
+                         std::size_t limit, bool double_encoded, NdArray& array) {
+  const std::string where = path.display();
+  if (!is_numpy_object(value)) {
+    throw ProtocolError(Kind::invalid, "the request's " + where +
+                                           " is not a json-numpy array (an object with "
+                                           "\"__numpy__\")");
   }
   try {
-    const NdArray array = decode_numpy_object(*it, limit, "/" + key);
-    channel_axis = array.shape.size() == 3;
-    return to_image(array, "/" + key);
-  } catch (const ProtocolError&) {
-    throw;
+    array = decode_numpy_object(value, limit, where);
+  } catch (const NumpyDecodeError& e) {
+    throw ProtocolError(double_encoded ? Kind::invalid : Kind::undecodable, e.what());
+  } catch (const Error& e) {
+    throw ProtocolError(Kind::invalid, e.what());
+  }
+  try {
+    return to_image(array, layout, where);
   } catch (const Error& e) {
     throw ProtocolError(Kind::invalid, e.what());
   }
 }
 
+OJson openvla_encode(const cv::Mat& image, const ImageArray& read, const std::string& dtype) {
+  NdArray out = from_image(image, read.layout, read.channel_axis);
+  out.dtype = dtype;  // the client's spelling of uint8
+  return encode_numpy_object(out);
+}
+
 }  // namespace
 
-OpenvlaStep::Prepared OpenvlaStep::prepare(const std::string& body) const {
+OpenvlaStep::Prepared OpenvlaStep::prepare(const std::string& body,
+                                           const std::string& content_type) const {
   Prepared prepared;
-  OJson request = openvla_parse(body, Kind::malformed, "the request body");
+  if (body.empty()) {
+    throw ProtocolError(
+        Kind::malformed, "the request has no body",
+        openvla_unprocessable("missing", OJson::array({"body"}), "Field required", nullptr));
+  }
+  if (!openvla_json_media(content_type)) {
+    throw ProtocolError(
+        Kind::malformed,
+        "the request's Content-Type " + quote(content_type) +
+            " is not JSON (FastAPI reads such a body as bytes, not a dictionary)",
+        openvla_unprocessable("dict_type", OJson::array({"body"}),
+                              "Input should be a valid dictionary",
+                              openvla_echo(OJson(body.size() <= 1000 ? body : "..."))));
+  }
+  OJson request = parse_json_blobs(body);
+  if (request.is_discarded()) {
+    throw openvla_not_json(body);
+  }
   if (!request.is_object()) {
-    throw ProtocolError(Kind::malformed, "the request body must be a JSON object, not " +
-                                             std::string(request.type_name()));
+    throw ProtocolError(
+        Kind::malformed,
+        "the request body must be a JSON object, not " + std::string(request.type_name()),
+        openvla_unprocessable("dict_type", OJson::array({"body"}),
+                              "Input should be a valid dictionary", openvla_echo(request)));
   }
   if (request.contains("encoded")) {
+    // The handler's own assertion and json.loads: failures there are its "error".
     if (request.size() != 1 || !request["encoded"].is_string()) {
       throw ProtocolError(Kind::invalid,
                           "a double-encoded request must be {\"encoded\": \"<JSON text>\"} alone");
     }
     prepared.double_encoded = true;
-    request = openvla_parse(request["encoded"].get<std::string>(), Kind::invalid,
-                            "the \"encoded\" request");
-    if (!request.is_object()) {
-      throw ProtocolError(Kind::invalid, "the \"encoded\" request must be a JSON object");
+    request = parse_json_blobs(request["encoded"].get_ref<const std::string&>());
+    if (request.is_discarded() || !request.is_object()) {
+      throw ProtocolError(Kind::invalid, "the \"encoded\" request is not a JSON object");
     }
   }
   const std::size_t limit = m_settings.max_array_bytes;
-  bool channel_axis = true;
-  prepared.observation = openvla_image(request, m_settings.image_key, limit, channel_axis);
+  OJson* image = openvla_member(request, m_settings.image);
+  if (!image) {
+    throw ProtocolError(Kind::invalid, "the request has no " + quote(m_settings.image.display()) +
+                                           " (the camera image, --image)");
+  }
+  NdArray array;
+  const ImageArray read = openvla_image(*image, m_settings.image, m_settings.layout, limit,
+                                        prepared.double_encoded, array);
+  m_notes.note(m_settings.image.display(), array.shape, read.layout, m_settings.layout);
+  prepared.observation = read.image;
+  prepared.layout = read.layout;
   try {
     prepared.canonical = m_canonicalizer.canonicalize(prepared.observation);
   } catch (const Error& e) {
-    throw ProtocolError(Kind::invalid, "/" + m_settings.image_key + ": " + e.what());
+    throw ProtocolError(Kind::invalid, m_settings.image.display() + ": " + e.what());
   }
-  request[m_settings.image_key] =
-      encode_numpy_object(from_image(prepared.canonical.image, channel_axis));
-  for (const auto& key : m_settings.turn_keys) {
-    if (!request.contains(key)) {
+  *image = openvla_encode(prepared.canonical.image, read, array.dtype);
+  for (const auto& path : m_settings.turn) {
+    OJson* other = openvla_member(request, path);
+    if (!other) {
       continue;
     }
-    bool axis = true;
-    const cv::Mat other = openvla_image(request, key, limit, axis);
+    NdArray other_array;
+    const ImageArray other_read =
+        openvla_image(*other, path, m_settings.layout, limit, prepared.double_encoded, other_array);
+    m_notes.note(path.display(), other_array.shape, other_read.layout, m_settings.layout);
     cv::Mat turned;
     try {
-      turned = m_canonicalizer.turn_like(other, prepared.canonical.record);
+      turned = m_canonicalizer.turn_like(other_read.image, prepared.canonical.record);
     } catch (const Error& e) {
-      throw ProtocolError(Kind::invalid, "/" + key + ": " + e.what());
+      throw ProtocolError(Kind::invalid, path.display() + ": " + e.what());
     }
-    request[key] = encode_numpy_object(from_image(turned, axis));
+    *other = openvla_encode(turned, other_read, other_array.dtype);
   }
-  const auto instruction = request.find(m_settings.instruction_key);
-  if (instruction != request.end() && instruction->is_string()) {
+  const OJson* instruction = openvla_member(request, m_settings.instruction);
+  if (instruction && instruction->is_string()) {
     prepared.instruction = instruction->get<std::string>();
   }
   prepared.upstream_body = dump_json_blobs(request);
@@ -98,17 +205,22 @@ OpenvlaStep::Prepared OpenvlaStep::prepare(const std::string& body) const {
 
 std::string OpenvlaStep::answer(const std::string& upstream_body, const Prepared& prepared,
                                 StepEntry& entry) const {
-  OJson answer = openvla_parse(upstream_body, Kind::upstream, "the server's answer");
+  OJson answer = parse_json_blobs(upstream_body);
+  if (answer.is_discarded()) {
+    throw ProtocolError(Kind::upstream, "the server's answer is not valid JSON");
+  }
   if (answer.is_string() && answer.get<std::string>() == "error") {
-    throw ProtocolError(Kind::upstream, "the server answered \"error\" (its handler failed)");
+    throw ProtocolError(Kind::relayed, "the server answered \"error\" (its handler failed)");
   }
   if (prepared.double_encoded) {
     if (!answer.is_string()) {
       throw ProtocolError(Kind::upstream,
                           "the server's answer to a double-encoded request is not a JSON string");
     }
-    answer =
-        openvla_parse(answer.get<std::string>(), Kind::upstream, "the server's encoded answer");
+    answer = parse_json_blobs(answer.get_ref<const std::string&>());
+    if (answer.is_discarded()) {
+      throw ProtocolError(Kind::upstream, "the server's encoded answer is not valid JSON");
+    }
   }
   const std::string key = m_settings.chunk ? "actions" : "action";
   try {
@@ -127,7 +239,10 @@ std::string OpenvlaStep::answer(const std::string& upstream_body, const Prepared
     entry.observation = prepared.observation;
     entry.transform = to_json(prepared.canonical.record);
     entry.instruction = prepared.instruction;
-    const std::string text = sent.dump();
+    entry.image = m_settings.image.display();
+    entry.layout = layout_name(prepared.layout);
+    entry.approximate = m_mapper.approximate();
+    const std::string text = dump_json_blobs(sent);
     return prepared.double_encoded ? OJson(text).dump() : text;
   } catch (const ProtocolError&) {
     throw;

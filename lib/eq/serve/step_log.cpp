@@ -130,6 +130,15 @@ void StepLog::write_step(long step, const StepEntry& entry) {
   if (entry.instruction) {
     line["instruction"] = *entry.instruction;
   }
+  if (!entry.image.empty()) {
+    line["image"] = entry.image;
+  }
+  if (!entry.layout.empty()) {
+    line["layout"] = entry.layout;
+  }
+  if (entry.approximate) {
+    line["eq_approximate"] = true;
+  }
   if (entry.proxy_ms >= 0) {
     line["proxy_ms"] = std::round(entry.proxy_ms * 1000.0) / 1000.0;
   }

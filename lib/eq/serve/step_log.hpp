@@ -6,8 +6,12 @@
 // refused, so that two runs never mix):
 //   DIR/steps.jsonl          one JSON line per step, in the order the steps finished:
 //     {"step": N, "observation": "obs/00000N.png", "transform": {...eq-canon's record...},
-//      "canonical_action": ..., "executed_action": ..., "instruction": "...", "proxy_ms": 0.8}
-//     (instruction only when the request had one; proxy_ms: StepEntry);
+//      "canonical_action": ..., "executed_action": ..., "instruction": "...",
+//      "image": "/images/cam_high", "layout": "chw", "eq_approximate": true, "proxy_ms": 0.8}
+//     (instruction only when the request had one; image: the member canonicalized; layout:
+//     how its array held the pixels, "hwc" or "chw" (a grey H x W image: "hwc");
+//     eq_approximate only when the schema's world map is an approximation; proxy_ms:
+//     StepEntry);
 //   DIR/obs/00000N.png       the camera image as the client sent it (before canonicalization);
 //   DIR/schema.json          the action schema of the run, for eq-check runs -s DIR/schema.json.
 // A step's image is encoded and written (under a temporary name, then renamed) before its line,
@@ -38,6 +42,9 @@ struct StepEntry {
   action::Json canonical_action;
   action::Json executed_action;
   std::optional<std::string> instruction;
+  std::string image;   // the member path of the camera image (its JSON Pointer)
+  std::string layout;  // "hwc" or "chw"; empty: not logged
+  bool approximate = false;
   // The proxy's own time on the request's path (decoding, canonicalization, encoding, and the
   // same for the answer; not the server's time nor the sockets'), in ms; logged as "proxy_ms"
   // when >= 0 (eq-check runs ignores it).

@@ -1,43 +1,63 @@
-"""json-numpy, as Crimson-Crow/json-numpy defines it (written from its json_numpy.py, not copied):
-an array travels as {"__numpy__": base64 of its C-order bytes, "dtype": numpy's descr, "shape": [...]},
-and the decoder turns every such object back into an array, wherever it is.
+"""json-numpy as Crimson-Crow/json-numpy 2.1.0 (commit 4fe42fd, json_numpy.py) defines it, written
+from that file (not copied), for the stand-ins and clients of the OpenVLA servers, which import
+json_numpy and call json_numpy.patch():
 
-patch() makes the json module speak it, as the OpenVLA servers do with json_numpy.patch(), so
-that FastAPI's request parsing and JSONResponse use it. (requests uses simplejson when it is
-installed, as on Debian, so clients call dumps/loads themselves.)
+  default(o)      a numpy array or scalar becomes {"__numpy__": base64 of its bytes (C order;
+                  a non-contiguous array is copied), "dtype": numpy.lib.format.dtype_to_descr,
+                  "shape": the shape ([] for a scalar)};
+  object_hook(d)  every object with "__numpy__" is decoded with base64.b64decode (which skips
+                  characters outside the alphabet), numpy.lib.format.descr_to_dtype and
+                  numpy.frombuffer, then reshaped, or its element 0 taken when the shape is
+                  empty: a bad array raises (binascii.Error, ValueError, KeyError, TypeError),
+                  which FastAPI answers 400 "There was an error parsing the body";
+  patch()         json.dumps, json.loads, json.dump and json.load replaced by versions with
+                  these hooks (so FastAPI's request parsing, JSONResponse and requests' json=
+                  speak it).
 """
-import base64
 import json
+from base64 import b64decode, b64encode
 
-import numpy as np
+from numpy import frombuffer, generic, ndarray
 from numpy.lib.format import descr_to_dtype, dtype_to_descr
 
-_dumps, _loads = json.dumps, json.loads
+_dumps, _loads, _dump, _load = json.dumps, json.loads, json.dump, json.load
 
 
 def default(o):
-    if isinstance(o, (np.ndarray, np.generic)):
-        return {"__numpy__": base64.b64encode(np.ascontiguousarray(o).tobytes()).decode(),
-                "dtype": dtype_to_descr(o.dtype), "shape": list(o.shape)}
-    raise TypeError(f"Object of type {type(o).__name__} is not JSON serializable")
+    if isinstance(o, (ndarray, generic)):
+        data = o.data if o.flags["C_CONTIGUOUS"] else o.tobytes()
+        return {"__numpy__": b64encode(data).decode(), "dtype": dtype_to_descr(o.dtype),
+                "shape": o.shape}
+    raise TypeError(f"Object of type {o.__class__.__name__} is not JSON serializable")
 
 
 def object_hook(d):
     if "__numpy__" in d:
-        a = np.frombuffer(base64.b64decode(d["__numpy__"]), descr_to_dtype(d["dtype"]))
-        return a.reshape(d["shape"]) if d["shape"] else a[0]
+        array = frombuffer(b64decode(d["__numpy__"]), descr_to_dtype(d["dtype"]))
+        shape = d["shape"]
+        return array.reshape(shape) if shape else array[0]
     return d
 
 
-def dumps(obj, **kw):
-    kw.setdefault("default", default)
-    return _dumps(obj, **kw)
+def dumps(*args, **kwargs):
+    kwargs.setdefault("default", default)
+    return _dumps(*args, **kwargs)
 
 
-def loads(text, **kw):
-    kw.setdefault("object_hook", object_hook)
-    return _loads(text, **kw)
+def loads(*args, **kwargs):
+    hook = kwargs.pop("object_hook", None)
+    kwargs["object_hook"] = object_hook if hook is None else (lambda d: object_hook(hook(d)))
+    return _loads(*args, **kwargs)
+
+
+def dump(*args, **kwargs):
+    kwargs.setdefault("default", default)
+    return _dump(*args, **kwargs)
+
+
+def load(fp, **kwargs):
+    return loads(fp.read(), **kwargs)
 
 
 def patch():
-    json.dumps, json.loads = dumps, loads
+    json.dumps, json.loads, json.dump, json.load = dumps, loads, dump, load

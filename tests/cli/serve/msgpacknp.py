@@ -1,22 +1,30 @@
-"""msgpack-numpy as openpi's openpi_client/msgpack_numpy.py defines it (written from it, not
-copied): an array is packed as {b"__ndarray__": True, b"data": its bytes, b"dtype": dtype.str,
-b"shape": shape}, a numpy scalar as {b"__npgeneric__": True, b"data": item, b"dtype": dtype.str};
-unpacking turns such maps back (byte-string keys: msgpack's bin type)."""
+"""msgpack-numpy as openpi's client defines it (Physical-Intelligence/openpi 15a9616,
+packages/openpi-client/src/openpi_client/msgpack_numpy.py), written from it, not copied:
+
+  an array    {b"__ndarray__": True, b"data": its bytes, b"dtype": dtype.str, b"shape": shape}
+  a scalar    {b"__npgeneric__": True, b"data": item(), b"dtype": dtype.str}
+  (object, void and complex dtypes refused), packed with msgpack's default use_bin_type=True (so
+  str keys travel as str, the markers' bytes keys as bin); unpacking turns such maps back
+  (np.ndarray over the message's buffer, read-only).
+"""
+import functools
+
 import msgpack
 import numpy as np
 
 
-def _pack(obj):
-    if isinstance(obj, (np.ndarray, np.generic)) and obj.dtype.kind in "VOc":
-        raise ValueError(f"unsupported dtype {obj.dtype}")
+def pack_array(obj):
+    if isinstance(obj, (np.ndarray, np.generic)) and obj.dtype.kind in ("V", "O", "c"):
+        raise ValueError(f"Unsupported dtype: {obj.dtype}")
     if isinstance(obj, np.ndarray):
-        return {b"__ndarray__": True, b"data": obj.tobytes(), b"dtype": obj.dtype.str, b"shape": obj.shape}
+        return {b"__ndarray__": True, b"data": obj.tobytes(), b"dtype": obj.dtype.str,
+                b"shape": obj.shape}
     if isinstance(obj, np.generic):
         return {b"__npgeneric__": True, b"data": obj.item(), b"dtype": obj.dtype.str}
     return obj
 
 
-def _unpack(obj):
+def unpack_array(obj):
     if b"__ndarray__" in obj:
         return np.ndarray(buffer=obj[b"data"], dtype=np.dtype(obj[b"dtype"]), shape=obj[b"shape"])
     if b"__npgeneric__" in obj:
@@ -24,9 +32,7 @@ def _unpack(obj):
     return obj
 
 
-def packb(obj):
-    return msgpack.packb(obj, default=_pack)
-
-
-def unpackb(data):
-    return msgpack.unpackb(data, object_hook=_unpack)
+Packer = functools.partial(msgpack.Packer, default=pack_array)
+packb = functools.partial(msgpack.packb, default=pack_array)
+Unpacker = functools.partial(msgpack.Unpacker, object_hook=unpack_array)
+unpackb = functools.partial(msgpack.unpackb, object_hook=unpack_array)

@@ -15,8 +15,13 @@
 namespace {
 
 using OJson = nlohmann::ordered_json;
+using eq::serve::MemberPath;
 using eq::serve::MsgpackDocument;
 using eq::serve::NdArray;
+
+MemberPath P(const std::string& text) {
+  return MemberPath::parse(text);
+}
 
 constexpr std::size_t kNoLimit = std::numeric_limits<std::size_t>::max();
 
@@ -57,22 +62,64 @@ const std::string kRequestTurned = msgpack_test_bytes(
     "6572766174696f6e2f737461746583c40d5f5f6e7067656e657269635f5fc3c40464617461cb3fe0000000000000"
     "c4056474797065a33c6634a16efd");
 
+// {"images": {"cam_high": np.arange(12, dtype=np.uint8).reshape(3, 2, 2),
+//             "cam_left_wrist": np.zeros((3, 1, 1), np.uint8)},
+//  "state": np.array([0.5, -1.0]), "prompt": "fold"}   (openpi's ALOHA request: nested, channels
+//  first, a float64 state)
+const std::string kAloha = msgpack_test_bytes(
+    "83a6696d6167657382a863616d5f6869676884c40b5f5f6e6461727261795f5fc3c40464617461c40c0001020304"
+    "05060708090a0bc4056474797065a37c7531c405736861706593030202ae63616d5f6c6566745f777269737484c4"
+    "0b5f5f6e6461727261795f5fc3c40464617461c403000000c4056474797065a37c7531c405736861706593030101"
+    "a5737461746584c40b5f5f6e6461727261795f5fc3c40464617461c410000000000000e03f000000000000f0bfc4"
+    "056474797065a33c6638c40573686170659102a670726f6d7074a4666f6c64");
+// The same with cam_high's rows swapped: cam_high[:, ::-1, :].
+const std::string kAlohaSwapped = msgpack_test_bytes(
+    "83a6696d6167657382a863616d5f6869676884c40b5f5f6e6461727261795f5fc3c40464617461c40c0203000106"
+    "0704050a0b0809c4056474797065a37c7531c405736861706593030202ae63616d5f6c6566745f777269737484c4"
+    "0b5f5f6e6461727261795f5fc3c40464617461c403000000c4056474797065a37c7531c405736861706593030101"
+    "a5737461746584c40b5f5f6e6461727261795f5fc3c40464617461c410000000000000e03f000000000000f0bfc4"
+    "056474797065a33c6638c40573686170659102a670726f6d7074a4666f6c64");
+// np.array([[1.5, -2.0]], np.float32)   (vLLM-Omni's answer: a bare chunk)
+const std::string kBareChunk = msgpack_test_bytes(
+    "84c40b5f5f6e6461727261795f5fc3c40464617461c4080000c03f000000c0c4056474797065a33c6634c4057368"
+    "617065920102");
+
+TEST(MsgpackNumpy, NestedPathsBareArraysAndImages) {
+  const MsgpackDocument aloha(kAloha, kNoLimit);
+  EXPECT_TRUE(aloha.has_array(P("/images/cam_high")));
+  EXPECT_FALSE(aloha.has(P("/images/cam_low")));
+  EXPECT_FALSE(aloha.has(P("images/cam_high")));  // a top-level key, which there is not
+  EXPECT_EQ(aloha.array(P("/images/cam_high")).shape, (std::vector<std::int64_t>{3, 2, 2}));
+  EXPECT_EQ(aloha.string(P("/prompt")), std::optional<std::string>("fold"));
+  // uint8 arrays of 2 or 3 axes, in order; the float64 state is none.
+  EXPECT_EQ(aloha.image_pointers(),
+            (std::vector<std::string>{"/images/cam_high", "/images/cam_left_wrist"}));
+  const NdArray swapped{
+      "|u1", {3, 2, 2}, std::string("\x02\x03\x00\x01\x06\x07\x04\x05\x0a\x0b\x08\x09", 12)};
+  EXPECT_EQ(aloha.pack_with({{P("/images/cam_high"), swapped}}), kAlohaSwapped);
+  const MsgpackDocument bare(kBareChunk, kNoLimit);
+  EXPECT_TRUE(bare.is_array());
+  EXPECT_EQ(bare.to_json(), OJson::parse("[[1.5, -2.0]]"));
+  EXPECT_EQ(bare.repack(OJson::parse("[[1.5, -2.0]]")), kBareChunk);
+  EXPECT_TRUE(bare.image_pointers().empty());
+}
+
 TEST(MsgpackNumpy, ReadsWhatPythonPacked) {
   const MsgpackDocument answer(kAnswer, kNoLimit);
   ASSERT_TRUE(answer.is_map());
-  EXPECT_TRUE(answer.has_array("actions"));
-  EXPECT_FALSE(answer.has_array("server_timing"));
+  EXPECT_TRUE(answer.has_array(P("actions")));
+  EXPECT_FALSE(answer.has_array(P("server_timing")));
   EXPECT_EQ(answer.to_json(), OJson::parse(R"({"actions": [[1.5, -2.0], [0.25, 3.0]],
                              "server_timing": {"infer_ms": 1.25}})"));
-  const NdArray actions = answer.array("actions");
+  const NdArray actions = answer.array(P("actions"));
   EXPECT_EQ(actions.dtype, "<f4");
   EXPECT_EQ(actions.shape, (std::vector<std::int64_t>{2, 2}));
 
   const MsgpackDocument request(kRequest, kNoLimit);
-  EXPECT_EQ(request.string("prompt"), std::optional<std::string>("pick"));
-  EXPECT_EQ(request.string("observation/image"), std::nullopt);
-  EXPECT_FALSE(request.has("observation/wrist_image"));
-  const NdArray image = request.array("observation/image");
+  EXPECT_EQ(request.string(P("prompt")), std::optional<std::string>("pick"));
+  EXPECT_EQ(request.string(P("observation/image")), std::nullopt);
+  EXPECT_FALSE(request.has(P("observation/wrist_image")));
+  const NdArray image = request.array(P("observation/image"));
   EXPECT_EQ(image.dtype, "|u1");
   EXPECT_EQ(image.shape, (std::vector<std::int64_t>{2, 2, 3}));
   EXPECT_EQ(image.data, std::string("\x00\x01\x02\x03\x04\x05\x06\x07\x08\x09\x0a\x0b", 12));
@@ -80,7 +127,7 @@ TEST(MsgpackNumpy, ReadsWhatPythonPacked) {
                                                                      [[6, 7, 8], [9, 10, 11]]],
                                                "prompt": "pick", "observation/state": 0.5,
                                                "n": -3})"));
-  EXPECT_THROW(static_cast<void>(request.array("prompt")), eq::Error);
+  EXPECT_THROW(static_cast<void>(request.array(P("prompt"))), eq::Error);
 }
 
 TEST(MsgpackNumpy, RepacksAsPythonPacks) {
@@ -104,7 +151,7 @@ TEST(MsgpackNumpy, RepacksAsPythonPacks) {
   const MsgpackDocument request(kRequest, kNoLimit);
   const NdArray turned{
       "|u1", {2, 2, 3}, std::string("\x03\x04\x05\x09\x0a\x0b\x00\x01\x02\x06\x07\x08", 12)};
-  EXPECT_EQ(request.pack_with({{"observation/image", turned}}), kRequestTurned);
+  EXPECT_EQ(request.pack_with({{P("observation/image"), turned}}), kRequestTurned);
   EXPECT_EQ(request.pack_with({}), kRequest);
 }
 
@@ -120,10 +167,10 @@ TEST(MsgpackNumpy, RefusesWhatIsNotOneMessageOrOverTheLimit) {
   bad.replace(bad.find(shape), shape.size(), msgpack_test_bytes("93020202"));
   const MsgpackDocument wrong(bad, kNoLimit);
   try {
-    static_cast<void>(wrong.array("observation/image"));
+    static_cast<void>(wrong.array(P("observation/image")));
     FAIL() << "a mismatched array was read";
   } catch (const eq::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("/observation/image"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("observation/image"), std::string::npos) << e.what();
   }
 }
 
