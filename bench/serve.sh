@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
-# eq-serve's overhead per request (man eq-serve(1)): the round trip of one 224x224 RGB request
-# through the proxy minus the round trip to the server directly, the server answering at once
-# (the stand-ins of tests/cli/serve/ with the instruction or prompt "null"), C4 and the built-in
-# moments scorer (openvla-oft's and openpi's second 224x224 image, the wrist camera, passes
-# unchanged), medians and 99th percentiles over N requests (default 1000), for openvla and
-# openvla-oft over HTTP and openpi over a websocket, with the step log on; then requests per
-# second with 1 and 4 concurrent clients (EQ_SERVE_RATE_REQUESTS in all per measure, default
-# 500). The clients are Python (requests; websockets with asyncio), whose own time is in both
-# round trips and cancels out of the overhead, but bounds the requests per second.
-# Usage: bench/serve.sh [BUILD_DIR] [PROTOCOL...]
-#        (EQ_SERVE_REQUESTS: N; EQ_SERVE_RATE_REQUESTS; default protocols: all three)
+# eq-serve's overhead per request (man eq-serve(1), NOTES): the round trip of one request through
+# the proxy minus the round trip to the server directly, and the proxy's own time per step (the
+# step log's proxy_ms), medians and 99th percentiles over N requests (default 1000), with the
+# clients and stand-in servers of tests/cli/serve/ (written from the real code; the server
+# answers at once: the instruction or prompt "null"), C4, the built-in moments scorer, the step
+# log on. Cases (bench/serve.py): openvla, oft-libero (224 x 224 x 3 full and wrist images),
+# oft-aloha (three 224 x 224 x 3 cameras), openpi-libero (two 224 x 224 x 3 images), openpi-aloha
+# (four 3 x 224 x 224 cameras, channels first: cam_high canonicalized, cam_low turned with it).
+# The clients are Python, whose own time is in both round trips and cancels out of the overhead.
+# Usage: bench/serve.sh [BUILD_DIR] [CASE...]   (EQ_SERVE_REQUESTS: N; default cases: all five)
+# Prints the load average before and after (uptime): the figures grow with the load.
 set -euo pipefail
 build=$(cd "${1:-build}" && pwd)
 shift || true
@@ -17,9 +17,8 @@ here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/.." && pwd)
 py=/usr/bin/python3
 n=${EQ_SERVE_REQUESTS:-1000}
-rate_n=${EQ_SERVE_RATE_REQUESTS:-500}
-protocols=("$@")
-[ ${#protocols[@]} -gt 0 ] || protocols=(openvla openvla-oft openpi)
+cases=("$@")
+[ ${#cases[@]} -gt 0 ] || cases=(openvla oft-libero oft-aloha openpi-libero openpi-aloha)
 [ -x "$build/eq-serve" ] || { echo "serve.sh: $build/eq-serve was not built" >&2; exit 2; }
 work=$(mktemp -d)
 pids=()
@@ -33,33 +32,49 @@ wait_file() {  # FILE PATTERN: at most 20 s
   echo "serve.sh: no '$2' in $1: $(cat "$1")" >&2
   exit 1
 }
-for protocol in "${protocols[@]}"; do
-  case $protocol in
-    openvla) key=/action; scheme=http; standin=(standin_http.py openvla) ;;
-    openvla-oft) key=/actions/*; scheme=http; standin=(standin_http.py openvla-oft) ;;
-    openpi) key=/actions/*; scheme=ws; standin=(standin_openpi.py) ;;
-    *) echo "serve.sh: unknown protocol '$protocol'" >&2; exit 2 ;;
+openvla_libero='{"calibration": {"pixel_to_world": [[1, 0, 0], [0, -1, 0]], "approximate": "a perspective camera"},
+ "fields": [{"path": "/action", "type": "world_vector", "slice": [0, 3]},
+            {"path": "/action", "type": "axis_angle", "motion": "base_delta", "slice": [3, 6]},
+            {"path": "/action", "type": "invariant", "slice": [6, 7]}]}'
+echo "load before: $(uptime)"
+for case in "${cases[@]}"; do
+  case $case in
+    openvla) protocol=openvla; scheme=http; standin=(standin_http.py openvla)
+      schema=(-s "$openvla_libero") ;;
+    oft-libero) protocol=openvla-oft; scheme=http; standin=(standin_http.py openvla-oft)
+      schema=(--preset libero) ;;
+    oft-aloha) protocol=openvla-oft; scheme=http; standin=(standin_http.py openvla-oft --platform aloha)
+      schema=(-f '/actions/*=invariant') ;;
+    openpi-libero) protocol=openpi; scheme=ws; standin=(standin_openpi.py)
+      schema=(--preset libero) ;;
+    openpi-aloha) protocol=openpi; scheme=ws; standin=(standin_openpi.py --policy aloha)
+      schema=(--image /images/cam_high --turn /images/cam_low -f '/actions/*=invariant') ;;
+    *) echo "serve.sh: unknown case '$case'" >&2; exit 2 ;;
   esac
   rm -f "$work/port"
-  "$py" "$src/tests/cli/serve/${standin[0]}" "${standin[@]:1}" "$work/port" 2>"$work/server.err" &
+  if [ "${standin[0]}" = standin_http.py ]; then
+    "$py" "$src/tests/cli/serve/standin_http.py" "${standin[1]}" "$work/port" "${standin[@]:2}" 2>"$work/server.err" &
+  else
+    "$py" "$src/tests/cli/serve/${standin[0]}" "$work/port" "${standin[@]:1}" 2>"$work/server.err" &
+  fi
   pids+=($!)
   wait_file "$work/port" .
   server=$scheme://127.0.0.1:$(cat "$work/port")
-  err=$work/proxy-$protocol.err
-  "$build/eq-serve" -p "$protocol" -u "$server" --port 0 -g C4 --log "$work/log-$protocol" \
-    -f "$key=pixel_vector,slice=[0,2]" 2>"$err" &
+  err=$work/proxy-$case.err
+  "$build/eq-serve" -p "$protocol" -u "$server" --port 0 -g C4 --log "$work/log-$case" \
+    "${schema[@]}" 2>"$err" &
   pids+=($!)
   wait_file "$err" listening
   proxy=$(sed -n 's/.*listening on \([a-z]*:[^ ]*\).*/\1/p' "$err")
-  echo "== $protocol (C4, moments, $n requests)"
-  "$py" "$here/serve.py" "$protocol" "$server" "$proxy" "$n" 4 "$rate_n"
+  echo "== $case (C4, moments, $n requests)"
+  "$py" "$here/serve.py" "$case" "$server" "$proxy" "$n"
   # The proxy's CPU time (user + system, all its threads: the step log's PNG encoding too), from
-  # /proc/PID/stat in clock ticks, before it stops; the machine's load hardly changes it.
+  # /proc/PID/stat in clock ticks, before it stops.
   read -r -a stat <"/proc/${pids[1]}/stat"
   cpu_ticks=$((stat[13] + stat[14]))
   kill "${pids[@]}"; wait 2>/dev/null || true
   # The proxy's own time per step, from its log (written on SIGTERM to the last step).
-  "$py" - "$work/log-$protocol/steps.jsonl" "$cpu_ticks" "$(getconf CLK_TCK)" <<'PY'
+  "$py" - "$work/log-$case/steps.jsonl" "$cpu_ticks" "$(getconf CLK_TCK)" <<'PY'
 import json, sys
 import numpy as np
 own = np.array([json.loads(line)["proxy_ms"] for line in open(sys.argv[1])])
@@ -70,3 +85,4 @@ print(f"proxy's CPU time per step (all threads, log included): "
 PY
   pids=()
 done
+echo "load after: $(uptime)"

@@ -104,17 +104,10 @@ bool numpy_scalar_shape(const OJson& shape) {
 }
 
 std::string numpy_data(const std::string& text, std::size_t limit, const std::string& at) {
-  // The common case (what numpy wrote): plain base64 with its padding, decoded by OpenSSL;
-  // anything else the way Python decodes it.
-  const std::size_t pad = text.find('=');
-  const bool plain =
-      text.size() % 4 == 0 && (pad == std::string::npos || pad + 2 >= text.size()) &&
-      text.find_first_not_of(
-          "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
-          "0123456789+/=") == std::string::npos &&
-      (pad == std::string::npos || text.find_first_not_of('=', pad) == std::string::npos);
+  // The common case (what numpy wrote): plain base64 with its padding, which OpenSSL decodes
+  // (and refuses anything else); what it refuses is decoded the way Python decodes it.
   try {
-    if (plain) {
+    if (text.size() % 4 == 0) {
       try {
         return decode_base64(text, limit, at);
       } catch (const Error&) {

@@ -1,5 +1,6 @@
 #include "eq/serve/member_path.hpp"
 
+#include "eq/action/pointer.hpp"
 #include "eq/diagnostics.hpp"
 #include "eq/error.hpp"
 
@@ -15,45 +16,29 @@ MemberPath MemberPath::parse(const std::string& text) {
     path.keys.push_back(text);
     return path;
   }
-  std::string key;
-  for (std::size_t i = 1; i <= text.size(); ++i) {
-    if (i == text.size() || text[i] == '/') {
-      if (key.empty()) {
-        throw UsageError("the JSON Pointer " + quote(text) + " has an empty key");
-      }
-      path.keys.push_back(key);
-      key.clear();
-      continue;
+  action::Pointer pointer;
+  try {
+    pointer = action::Pointer::parse(text);
+  } catch (const UsageError&) {
+    throw;
+  } catch (const Error& e) {
+    throw UsageError(e.what());
+  }
+  for (const auto& token : pointer.tokens()) {
+    if (token.text.empty()) {
+      throw UsageError("the JSON Pointer " + quote(text) + " has an empty key");
     }
-    if (text[i] == '~') {
-      if (i + 1 >= text.size() || (text[i + 1] != '0' && text[i + 1] != '1')) {
-        throw UsageError("the JSON Pointer " + quote(text) +
-                         " has a '~' not followed by 0 or 1 (~1 is '/', ~0 is '~')");
-      }
-      key += text[i + 1] == '1' ? '/' : '~';
-      ++i;
-      continue;
-    }
-    key += text[i];
+    path.keys.push_back(token.text);  // "*" is a key here, not a wildcard
   }
   return path;
 }
 
 std::string MemberPath::pointer() const {
-  std::string out;
+  action::Pointer out;
   for (const auto& key : keys) {
-    out += '/';
-    for (const char c : key) {
-      if (c == '~') {
-        out += "~0";
-      } else if (c == '/') {
-        out += "~1";
-      } else {
-        out += c;
-      }
-    }
+    out = out.child(key);
   }
-  return out;
+  return out.to_string();
 }
 
 std::string MemberPath::display() const {

@@ -21,10 +21,9 @@ std::string openvla_unprocessable(const std::string& type, OJson loc, const std:
   return OJson{{"detail", OJson::array({entry})}}.dump();
 }
 
-// The input FastAPI echoes in a 422, left out when it is long.
+// The input FastAPI echoes in a 422, "..." when it is long.
 OJson openvla_echo(const OJson& value) {
-  std::string text = value.dump();
-  return text.size() <= 1000 ? value : OJson("...");
+  return value.dump().size() <= 1000 ? value : OJson("...");
 }
 
 // Why a text is not JSON, and where (as Python's json counts: the 0-based position).
@@ -131,8 +130,7 @@ OpenvlaStep::Prepared OpenvlaStep::prepare(const std::string& body,
         "the request's Content-Type " + quote(content_type) +
             " is not JSON (FastAPI reads such a body as bytes, not a dictionary)",
         openvla_unprocessable("dict_type", OJson::array({"body"}),
-                              "Input should be a valid dictionary",
-                              openvla_echo(OJson(body.size() <= 1000 ? body : "..."))));
+                              "Input should be a valid dictionary", openvla_echo(OJson(body))));
   }
   OJson request = parse_json_blobs(body);
   if (request.is_discarded()) {

@@ -39,13 +39,13 @@ import argparse
 import hashlib
 import json
 import os
-import socket
 import sys
 import time
 from typing import Any, Dict
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import jsonnp  # noqa: E402
+import listen  # noqa: E402
 
 jsonnp.patch()
 
@@ -199,17 +199,7 @@ def main():
         app.post("/act")(OpenVLAServer(args).predict_action)
     else:
         app.post("/act")(OpenVLAOFTServer(args).get_server_action)
-    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-    # Accepted sockets inherit TCP_NODELAY. Without it uvicorn's answer (a header write, then a
-    # body write) waited about 40 ms for the client's delayed ACK on this socket handed to
-    # uvicorn (measured: 45 ms a request of bench/serve.sh, 2.5 ms with it).
-    sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-    sock.bind(("127.0.0.1", 0))
-    sock.listen(128)  # before the port is published: a client that connects then waits
-    with open(args.port_file + ".tmp", "w") as f:
-        f.write(str(sock.getsockname()[1]))
-    os.rename(args.port_file + ".tmp", args.port_file)
+    sock = listen.listening_socket(args.port_file)
     server = uvicorn.Server(uvicorn.Config(app, log_level="critical", workers=1))
     server.run(sockets=[sock])
 

@@ -36,7 +36,6 @@ import hashlib
 import http
 import json
 import os
-import socket
 import sys
 import time
 import traceback
@@ -45,6 +44,7 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import numpy as np  # noqa: E402
 import websockets  # noqa: E402
 
+import listen  # noqa: E402
 import msgpacknp  # noqa: E402
 import policy  # noqa: E402
 
@@ -153,16 +153,11 @@ def make_health_check(args):
 
 
 async def main(args):
-    sock = socket.socket()
-    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-    sock.bind(("127.0.0.1", args.port))
+    sock = listen.listening_socket(args.port_file, args.port)
     metadata = json.loads(args.metadata)
     async with websockets.serve(make_handler(args, Policy(args), metadata), sock=sock,
                                 compression=None, max_size=None,
                                 process_request=make_health_check(args)):
-        with open(args.port_file + ".tmp", "w") as f:
-            f.write(str(sock.getsockname()[1]))
-        os.rename(args.port_file + ".tmp", args.port_file)
         await asyncio.Future()
 
 

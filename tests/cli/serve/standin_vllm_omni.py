@@ -24,7 +24,6 @@ Usage: standin_vllm_omni.py PORTFILE [--certfile CERT --keyfile KEY] [--idle-tim
 import argparse
 import asyncio
 import os
-import socket
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
@@ -34,6 +33,7 @@ import uvicorn  # noqa: E402
 from fastapi import FastAPI, WebSocket  # noqa: E402
 from starlette.websockets import WebSocketDisconnect  # noqa: E402
 
+import listen  # noqa: E402
 import msgpacknp  # noqa: E402
 import policy  # noqa: E402
 
@@ -108,14 +108,7 @@ def main():
     parser.add_argument("--keyfile")
     parser.add_argument("--idle-timeout", type=float, default=30.0)
     args = parser.parse_args()
-    sock = socket.socket()
-    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-    sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-    sock.bind(("127.0.0.1", 0))
-    sock.listen(128)  # before the port is published: a client that connects then waits
-    with open(args.port_file + ".tmp", "w") as f:
-        f.write(str(sock.getsockname()[1]))
-    os.rename(args.port_file + ".tmp", args.port_file)
+    sock = listen.listening_socket(args.port_file)
     config = uvicorn.Config(make_app(args.idle_timeout), log_level="critical", ws="websockets",
                             ssl_certfile=args.certfile, ssl_keyfile=args.keyfile)
     uvicorn.Server(config).run(sockets=[sock])
