@@ -9,7 +9,9 @@
 #   SSL_CERT_FILE): its bare float32 chunk is mapped as {"actions": ...} by --preset libero
 #   (checked with oracle.py), {"endpoint": "reset"} passes both ways untouched ({"status":
 #   "reset successful"}), its error answer {"type": "error"} reaches the client as it is, and a
-#   certificate the proxy does not trust refuses the client's handshake (502).
+#   certificate the proxy does not trust refuses the client's handshake (502);
+#   over HTTP, an https:// OpenVLA-OFT stand-in behind a key: the client's "Authorization:
+#   Bearer KEY" passes through the proxy, and without it the server's 401 comes back as it is.
 here=${EQ_SOURCE_DIR:?}/tests/cli/serve
 source "$here/common.inc"
 need_serve
@@ -68,4 +70,18 @@ status=$?
 set -e
 [ "$status" -ne 0 ] && grep -q "HTTP 502" "$tmp/tls.err" || fail "an untrusted certificate: $(tail -n 1 "$tmp/tls.err")"
 grep -q "certificate verify failed" "$proxy_err" || fail "no stderr line for the certificate"
-echo "ok: eq-serve openpi: the key passes, wss:// with a path, vLLM-Omni's answers"
+start_standin standin_http.py openvla-oft --api-key s3cret --certfile "$tmp/cert.pem" --keyfile "$tmp/key.pem"
+SSL_CERT_FILE=$tmp/cert.pem start_proxy -p openvla-oft -u "https://127.0.0.1:$server_port" --preset libero
+py - "$proxy" <<'PY' || fail "HTTPS and the client's key"
+import sys
+import requests
+import client_http
+url = sys.argv[1] + "/act"
+obs = client_http.libero_observation(0)
+with_key = requests.post(url, json=obs, headers={"Authorization": "Bearer s3cret"})
+assert with_key.status_code == 200 and len(client_http.jsonnp.loads(with_key.text)) == 8, with_key.text[:200]
+without = requests.post(url, json=obs)
+assert (without.status_code, without.json()) == (401, {"detail": "Unauthorized"}), without.text
+print("https:// upstream: the key passes, the server's 401 comes back")
+PY
+echo "ok: eq-serve: the key passes, wss:// with a path, vLLM-Omni's answers, https://"

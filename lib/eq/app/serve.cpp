@@ -50,7 +50,8 @@ void add_serve_options(CLI::App& app, serve::ServeOptions& o) {
       ->type_name("SECONDS");
   app.add_option("--threads", o.threads, "requests served at once (default 4)")->type_name("N");
   app.add_option("--max-request-bytes", o.max_request_bytes,
-                 "refuse larger request bodies (default 67108864)")
+                 "refuse larger requests: an HTTP body however framed, a websocket message "
+                 "(default 67108864)")
       ->type_name("N");
   add_orbit_options(app, o.orbit);
   add_scorer_options(app, o.scoring);

@@ -24,11 +24,15 @@ member whose key contains "wrist", in the request's order (get_vla_action), each
 check_image_format does (H x W x 3 uint8).
 
 Usage: standin_http.py openvla|openvla-oft PORTFILE [--platform libero|aloha|bridge]
-         [--stats FILE] [--unnorm-key KEY] [--images N] [--record FILE]
+         [--stats FILE] [--unnorm-key KEY] [--images N] [--record FILE] [--api-key KEY]
+         [--certfile CERT --keyfile KEY]
 Listens on 127.0.0.1, a port chosen by the system, written to PORTFILE. --stats is a
 dataset_statistics.json (default: policy.LIBERO_STATS, and for ALOHA min/max bounds of its own);
 --record appends one JSON line per request: each member's key, and for arrays dtype, shape and a
-SHA-256 of the bytes (what the server received, for the pass-through tests).
+SHA-256 of the bytes (what the server received, for the pass-through tests). --api-key answers
+401 {"detail": "Unauthorized"} to a request without "Authorization: Bearer KEY", as a server
+behind an authenticating gateway does (the real servers check nothing); --certfile and
+--keyfile serve HTTPS (uvicorn's TLS).
 
 Test hooks (no real server has them), by the instruction: "sleep:S" waits S seconds first,
 "garbage" answers a body that is not JSON, "status500" answers HTTP 500, "fail" makes the handler
@@ -193,14 +197,24 @@ def main():
     parser.add_argument("--unnorm-key")
     parser.add_argument("--images", type=int, default=3)  # DeployConfig.num_images_in_input
     parser.add_argument("--record")
+    parser.add_argument("--api-key")
+    parser.add_argument("--certfile")
+    parser.add_argument("--keyfile")
     args = parser.parse_args()
     app = FastAPI()
+    if args.api_key:
+        @app.middleware("http")
+        async def gateway(request, call_next):
+            if request.headers.get("authorization") != f"Bearer {args.api_key}":
+                return JSONResponse({"detail": "Unauthorized"}, status_code=401)
+            return await call_next(request)
     if args.protocol == "openvla":
         app.post("/act")(OpenVLAServer(args).predict_action)
     else:
         app.post("/act")(OpenVLAOFTServer(args).get_server_action)
     sock = listen.listening_socket(args.port_file)
-    server = uvicorn.Server(uvicorn.Config(app, log_level="critical", workers=1))
+    server = uvicorn.Server(uvicorn.Config(app, log_level="critical", workers=1,
+                                           ssl_certfile=args.certfile, ssl_keyfile=args.keyfile))
     server.run(sockets=[sock])
 
 
