@@ -247,7 +247,11 @@ if(NOT EQ_SERVE STREQUAL "OFF")
     file(GLOB EQ_SERVE_SOURCES CONFIGURE_DEPENDS lib/eq/serve/*.cpp)
     add_library(eqserve STATIC ${EQ_SERVE_SOURCES})
     target_include_directories(eqserve SYSTEM PUBLIC ${EQ_ASIO_INCLUDE})
-    target_compile_definitions(eqserve PUBLIC ASIO_STANDALONE ASIO_NO_DEPRECATED)
+    # asio picks std::aligned_alloc or operator new for its handlers by whether libstdc++'s
+    # config was seen before its own (translation units differ), then frees with the other:
+    # one allocator everywhere (AddressSanitizer reported the mismatch).
+    target_compile_definitions(eqserve PUBLIC ASIO_STANDALONE ASIO_NO_DEPRECATED
+                                              ASIO_DISABLE_STD_ALIGNED_ALLOC)
     target_link_libraries(eqserve PUBLIC eqlib OpenSSL::SSL OpenSSL::Crypto PRIVATE eq_warnings
                           PkgConfig::HTTPLIB msgpackc-cxx Threads::Threads)
     add_executable(eq-serve tools/eq-serve.cpp lib/eq/app/serve.cpp)
