@@ -143,8 +143,9 @@ std::string http_address(const sockaddr_storage& a, int& port) {
   return text;
 }
 
-// A connected socket as httplib's Stream: reads through a buffer (httplib reads a request's
-// head a byte at a time), each read and write waiting at most its timeout.
+// A connected socket as httplib's Stream: reads through a buffer of 256 kB (httplib reads a
+// request's head a byte at a time, its body 4 kB at a time), each read and write waiting at
+// most its timeout, and only when the socket is not ready.
 class HttpSocketStream : public httplib::Stream {
  public:
   HttpSocketStream(int fd, double read_timeout, double write_timeout)
@@ -157,10 +158,15 @@ class HttpSocketStream : public httplib::Stream {
 
   ssize_t read(char* ptr, size_t size) override {
     if (m_begin == m_end) {
-      if (!http_wait(m_fd, false, m_read_timeout)) {
-        return -1;
+      // What has arrived is read at once; only when nothing has, wait (one poll, not one a
+      // read).
+      ssize_t n = ::recv(m_fd, m_buffer.data(), m_buffer.size(), MSG_DONTWAIT);
+      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+        if (!http_wait(m_fd, false, m_read_timeout)) {
+          return -1;
+        }
+        n = ::recv(m_fd, m_buffer.data(), m_buffer.size(), 0);
       }
-      const ssize_t n = ::recv(m_fd, m_buffer.data(), m_buffer.size(), 0);
       if (n <= 0) {
         return n;
       }
@@ -174,6 +180,10 @@ class HttpSocketStream : public httplib::Stream {
   }
 
   ssize_t write(const char* ptr, size_t size) override {
+    const ssize_t n = ::send(m_fd, ptr, size, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n >= 0 || (errno != EAGAIN && errno != EWOULDBLOCK)) {
+      return n;
+    }
     if (!http_wait(m_fd, true, m_write_timeout)) {
       return -1;
     }
@@ -205,7 +215,7 @@ class HttpSocketStream : public httplib::Stream {
   int m_fd;
   double m_read_timeout;
   double m_write_timeout;
-  std::array<char, 64 * 1024> m_buffer{};
+  std::array<char, 256 * 1024> m_buffer{};
   std::size_t m_begin = 0;
   std::size_t m_end = 0;
 };
