@@ -17,7 +17,7 @@ set(eq ${CMAKE_SOURCE_DIR}/lib/eq)
 file(GLOB EQ_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${eq}/io/*.cpp ${eq}/action/*.cpp)
 list(APPEND EQ_FUZZ_LIB_SOURCES ${eq}/error.cpp ${eq}/diagnostics.cpp ${eq}/group.cpp ${eq}/transform.cpp
      ${eq}/canvas.cpp ${eq}/orbit.cpp ${eq}/imgproc.cpp ${eq}/translation.cpp ${eq}/record.cpp ${eq}/jsonl.cpp
-     ${eq}/memory.cpp
+     ${eq}/memory.cpp ${eq}/frame_echo.cpp
      ${eq}/json_limits.cpp ${eq}/plugin_library.cpp)
 add_library(eq_fuzz_lib STATIC ${EQ_FUZZ_LIB_SOURCES})
 target_include_directories(eq_fuzz_lib PUBLIC ${CMAKE_SOURCE_DIR}/lib)
