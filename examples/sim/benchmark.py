@@ -346,10 +346,11 @@ class Bench:
         log = os.path.join(folder, "serve-log")
         steps = executed_steps(episodes)
         logged = count_lines(os.path.join(log, "steps.jsonl"))
-        # The executed actions in eq-serve's log are float32, as the client got them: up to
-        # 8e-6 px from the doubles the canonical ones map to (eq-check's default: 1e-6).
+        # The executed actions in eq-serve's log are float32, as the client got them; its
+        # lines say so ("executed_float32"), and eq-check runs compares them in float32, so its
+        # default tolerances hold.
         p = subprocess.run([tool("eq-check"), "runs", *m.canon_options(), "-s",
-                            os.path.join(log, "schema.json"), "--pixel-tolerance", "1e-4",
+                            os.path.join(log, "schema.json"),
                             "--json", os.path.join(log, "steps.jsonl")], capture_output=True)
         return {"folder": folder, "success": [e["success"] for e in episodes],
                 "faults": sum(e["fault"] is not None for e in episodes), "seconds": seconds,

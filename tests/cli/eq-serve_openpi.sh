@@ -6,7 +6,8 @@
 # WebsocketClientPolicy): through the proxy (--preset libero) a quarter-turned scene turns every
 # action of the chunk as oracle.py's world turn says, the bare server's does not; the answers
 # keep their dtype and carry the server's policy_timing and server_timing (item 9); the log
-# passes eq-check runs and fails, naming the line, once an executed action is changed.
+# passes eq-check runs and fails, naming the line, once an executed action is changed; its
+# lines name the float32 values (executed_float32), which eq-check runs compares in float32.
 # A client started before its server (item 3): it connects to the proxy while the server does
 # not listen yet, and gets the server's metadata, then its answers, once the server is up,
 # never a text frame before; when the server stays away past --upstream-wait the client's
@@ -66,6 +67,35 @@ status=$?
 set -e
 [ "$status" -eq 1 ] || fail "the tampered log's audit exited $status, not 1"
 grep -q "^line 2 .*/actions/7" "$tmp/audit" || fail "the audit does not name line 2: $(cat "$tmp/audit")"
+[ "$(grep -c '"executed_float32":\["/actions"\]' "$tmp/log/steps.jsonl")" -eq 4 ] ||
+  fail "the log does not say the actions were sent as float32: $(head -c 400 "$tmp/log/steps.jsonl")"
+
+# Float32 answers read as pixel points: a turn's offsets (W - 1 - y) are rounded to float32
+# when sent (up to 7.6e-6 px at 224 px, over the exact orbit's 1e-6 px), and the log says so,
+# so that eq-check runs passes at its default tolerance; without "executed_float32" it would
+# not.
+cat >"$tmp/pixel.json" <<'JSON'
+{"fields": [{"path": "/actions/*", "type": "pixel_point", "slice": [0, 2]}]}
+JSON
+start_proxy -p openpi -u "$server" -g C4 -s "$tmp/pixel.json" --log "$tmp/pixel"
+py - "$proxy" <<'PY' || fail "the pixel-schema client"
+import sys
+import client_openpi
+through = client_openpi.WebsocketClientPolicy(sys.argv[1])
+for k in range(4):
+    through.infer(client_openpi.libero_observation(k))
+through.close()
+PY
+stop_proxy TERM
+eq-check runs -g C4 -s "$tmp/pixel/schema.json" "$tmp/pixel/steps.jsonl" >"$tmp/audit" 2>&1 ||
+  fail "the float32 pixel log's audit failed: $(cat "$tmp/audit")"
+sed 's/,"executed_float32":\["\/actions"\]//' "$tmp/pixel/steps.jsonl" >"$tmp/pixel/unmarked.jsonl"
+! grep -q executed_float32 "$tmp/pixel/unmarked.jsonl" || fail "the mark was not removed"
+set +e
+eq-check runs -g C4 -s "$tmp/pixel/schema.json" "$tmp/pixel/unmarked.jsonl" >"$tmp/audit" 2>&1
+status=$?
+set -e
+[ "$status" -eq 1 ] || fail "without executed_float32 the audit exited $status, not 1: $(cat "$tmp/audit")"
 
 # A client started before its server: the proxy listens, the server's port does not yet.
 port=$(free_port)

@@ -222,6 +222,76 @@ TEST(CheckRunsAudit, ACleanLogPassesAndAWrongOneFails) {
   EXPECT_EQ(other.flagged[0].problems[0].what, "group");
 }
 
+// A value as a sender that holds it in float32 (eq-serve in front of openpi) sends it.
+json as_float32(const json& value) {
+  if (value.is_number_float())
+    return static_cast<double>(static_cast<float>(value.get<double>()));
+  if (!value.is_structured())
+    return value;
+  json out = value;
+  for (auto& element : out)
+    element = as_float32(element);
+  return out;
+}
+
+TEST(CheckRunsAudit, ValuesSentInSinglePrecisionAreComparedInIt) {
+  const OrbitSpec spec = test::make_spec("C4");
+  MomentsScorer scorer;
+  LogWriter unmarked;
+  LogWriter marked;
+  std::vector<json> records;
+  for (const cv::Size size : {cv::Size(225, 224), cv::Size(320, 160)}) {
+    for (const double t : {0.1, 0.7, 1.3, 2.9}) {
+      const std::string name = "s" + std::to_string(size.width) + "_" + std::to_string(t);
+      json r = unmarked.good(name, test::photo_sized("astronaut.png", size), spec, t);
+      marked.good(name, test::photo_sized("astronaut.png", size), spec, t);
+      // Coordinates of 100 to 320 px, where float32's step is 7.6e-6 to 3.1e-5 px.
+      r["canonical_action"]["pick"] = {150.3 + t, 97.1 + size.height / 2.0};
+      r["executed_action"] = as_float32(executed_for(r["canonical_action"], r["transform"]));
+      records.push_back(r);
+    }
+  }
+  for (const json& r : records)
+    unmarked.record(r);
+  unmarked.save();
+  // Rounding to float32 moves such coordinates by up to 1.5e-5 px: more than the exact
+  // orbit's 1e-6 px, so the log read as double precision fails.
+  const RunsAudit strict =
+      run_runs_audit(unmarked.log_path(), options_for(spec), pick_schema(), scorer);
+  EXPECT_GT(strict.wrong(), 0);
+  EXPECT_EQ(strict.unreadable(), 0);
+
+  for (json r : records) {
+    r["executed_float32"] = {"/pick", "/angle"};
+    marked.record(r);
+  }
+  json off = records[2];  // 9: a real error of 1e-3 px is still one
+  off["executed_float32"] = {"/pick"};
+  off["executed_action"]["pick"][1] = static_cast<double>(
+      static_cast<float>(off["executed_action"]["pick"][1].get<double>() + 1e-3));
+  marked.record(off);
+  json missing = records[0];  // 10: a pointer executed_action has not
+  missing["executed_float32"] = {"/place"};
+  marked.record(missing);
+  json not_a_list = records[1];  // 11
+  not_a_list["executed_float32"] = "/pick";
+  marked.record(not_a_list);
+  marked.save();
+  const RunsAudit audit =
+      run_runs_audit(marked.log_path(), options_for(spec), pick_schema(), scorer);
+  EXPECT_EQ(audit.records, 11);
+  EXPECT_EQ(audit.ok, 8);
+  ASSERT_NE(flagged_at(audit, 9), nullptr);
+  EXPECT_EQ(problems_of(*flagged_at(audit, 9)), std::vector<std::string>{"action /pick"});
+  ASSERT_NE(flagged_at(audit, 10), nullptr);
+  EXPECT_EQ(flagged_at(audit, 10)->problems[0].check, "unreadable");
+  EXPECT_NE(flagged_at(audit, 10)->problems[0].message.find("\"/place\""), std::string::npos)
+      << flagged_at(audit, 10)->problems[0].message;
+  ASSERT_NE(flagged_at(audit, 11), nullptr);
+  EXPECT_EQ(flagged_at(audit, 11)->problems[0].check, "unreadable");
+  EXPECT_EQ(audit.status(), kExitTrouble);
+}
+
 TEST(CheckRunsAudit, TheRootReplacesTheLogsFolder) {
   const OrbitSpec spec = test::make_spec("C4");
   LogWriter w;

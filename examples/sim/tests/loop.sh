@@ -89,9 +89,11 @@ if [ -x "$EQ_BIN/eq-serve" ]; then
   "$tabletop" run --scenes "$tmp/scene.jsonl" -O "$tmp/served" -- "$python" "$sim/openpi_client.py" "$url" \
     > "$tmp/out" 2> "$tmp/err" || fail "the served run: $(cat "$tmp/err")"
   kill -TERM $proxy; wait $proxy || true
-  # eq-serve logs the executed action as the client got it, float32 (openpi's dtype): up to
-  # 8e-6 px from the double the canonical action maps to, beyond eq-check's default 1e-6.
-  eq-check runs -g C4 -m moments -s "$tmp/serve-log/schema.json" --pixel-tolerance 1e-4 \
+  # eq-serve logs the executed action as the client got it, float32 (openpi's dtype), and says
+  # so ("executed_float32"): eq-check runs compares in float32 at its default tolerance.
+  grep -q '"executed_float32":\["/actions"\]' "$tmp/serve-log/steps.jsonl" \
+    || fail "eq-serve's log does not name the float32 actions"
+  eq-check runs -g C4 -m moments -s "$tmp/serve-log/schema.json" \
     "$tmp/serve-log/steps.jsonl" > "$tmp/check.txt" \
     || fail "eq-check runs on eq-serve's log: $(cat "$tmp/check.txt")"
   "$python" - "$tmp" <<'PY'

@@ -32,6 +32,43 @@ json rows_json(const Affine2& a) {
                       json::array({r(1, 0) + 0.0, r(1, 1) + 0.0, r(1, 2) + 0.0})});
 }
 
+// Rounds every floating-point number in `value` to single precision (and back to double).
+void round_to_float32(action::Json& value) {
+  if (value.is_number_float()) {
+    value = static_cast<double>(static_cast<float>(value.get<double>()));
+  } else if (value.is_structured()) {
+    for (auto& element : value)
+      round_to_float32(element);
+  }
+}
+
+// The record's "executed_float32" (RUN LOGS): JSON Pointers into executed_action of the values
+// sent in single precision, each checked to name one.
+std::vector<action::Json::json_pointer> float32_pointers(const json& record,
+                                                         const action::Json& executed) {
+  std::vector<action::Json::json_pointer> out;
+  const auto it = record.find("executed_float32");
+  if (it == record.end())
+    return out;
+  if (!it->is_array())
+    throw Unreadable{"its \"executed_float32\" must be an array of JSON Pointers, not " +
+                     it->dump()};
+  for (const auto& text : *it) {
+    if (!text.is_string())
+      throw Unreadable{"its \"executed_float32\" must hold JSON Pointers, not " + text.dump()};
+    try {
+      out.emplace_back(text.get<std::string>());
+    } catch (const nlohmann::json::exception&) {
+      throw Unreadable{"its \"executed_float32\" holds " + text.dump() +
+                       ", which is not a JSON Pointer"};
+    }
+    if (!executed.contains(out.back()))
+      throw Unreadable{"its \"executed_float32\" names " + text.dump() +
+                       ", which its \"executed_action\" has not"};
+  }
+  return out;
+}
+
 const json& member(const json& record, const char* key) {
   auto it = record.find(key);
   if (it == record.end())
@@ -77,7 +114,7 @@ class RecordChecker {
     } catch (const Error& e) {
       throw Unreadable{std::string("cannot read the observation: ") + e.what()};
     }
-    check_action(canonical, executed, transform, out);
+    check_action(canonical, executed, float32_pointers(record, executed), transform, out);
     check_transform(image, transform, out);
   }
 
@@ -112,6 +149,7 @@ class RecordChecker {
   }
 
   void check_action(const action::Json& canonical, const action::Json& executed,
+                    const std::vector<action::Json::json_pointer>& sent_as_float32,
                     const TransformRecord& transform, RunRecord& out) {
     action::Json expected;
     std::vector<action::FieldDistance> distances;
@@ -122,6 +160,11 @@ class RecordChecker {
       expected = m_schema.apply(canonical, map);
     } catch (const Error& e) {
       throw Unreadable{std::string("its \"canonical_action\": ") + e.what()};
+    }
+    // Values the wrapper sent in single precision are expected in it.
+    for (const auto& pointer : sent_as_float32) {
+      if (expected.contains(pointer))
+        round_to_float32(expected[pointer]);
     }
     try {
       distances = m_schema.compare(executed, expected,

@@ -10,7 +10,11 @@
 //    "canonical_action": {...},                 what the policy answered on the canonical image
 //    "executed_action": {...},                  what was sent to the robot, in the observation's
 //                                               pixel frame
-//    "instruction": "..."}                      optional, reported
+//    "instruction": "...",                      optional, reported
+//    "executed_float32": ["/actions"]}          optional: JSON Pointers into executed_action of
+//                                               the values sent in single precision (eq-serve
+//                                               logs them): the mapped canonical values there are
+//                                               rounded to float32 before they are compared
 // Other members are ignored. Relative paths are taken against --root, else the log's folder
 // (inputs.hpp, resolve_record_path). Each record gets two checks:
 //   action     executed == rho(record) canonical: the canonical action mapped through the

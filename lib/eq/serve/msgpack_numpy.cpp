@@ -218,6 +218,35 @@ void mp_image_pointers(const msgpack::object& o, const std::string& at,
   }
 }
 
+// Every single-precision value under `o` (see float32_pointers), as JSON Pointers of the
+// to_json() view (map keys as mp_to_json spells them, list indices).
+void mp_float32_pointers(const msgpack::object& o, const std::string& at,
+                         std::vector<std::string>& out) {
+  if (mp_is_ndarray(o) || mp_is_npgeneric(o)) {
+    const msgpack::object* dtype = mp_member(o, "dtype");
+    if (dtype && mp_is_text(*dtype) && is_float32_dtype(mp_text(*dtype)))
+      out.push_back(at);
+    return;
+  }
+  if (o.type == msgpack::type::FLOAT32) {
+    out.push_back(at);
+    return;
+  }
+  if (o.type == msgpack::type::MAP) {
+    for (std::uint32_t i = 0; i < o.via.map.size; ++i) {
+      const auto& kv = o.via.map.ptr[i];
+      MemberPath one;
+      one.keys = {mp_is_text(kv.key) ? mp_text(kv.key) : std::to_string(i)};
+      mp_float32_pointers(kv.val, at + one.pointer(), out);
+    }
+    return;
+  }
+  if (o.type == msgpack::type::ARRAY) {
+    for (std::uint32_t i = 0; i < o.via.array.size; ++i)
+      mp_float32_pointers(o.via.array.ptr[i], at + "/" + std::to_string(i), out);
+  }
+}
+
 // Packs `o` (at the keys `at`) with each value named by `replaced` swapped for its array.
 void mp_pack_replacing(Packer& pk, const msgpack::object& o, std::vector<std::string>& at,
                        const std::vector<std::pair<MemberPath, NdArray>>& replaced) {
@@ -329,6 +358,12 @@ std::optional<std::string> MsgpackDocument::string(const MemberPath& path) const
 std::vector<std::string> MsgpackDocument::image_pointers() const {
   std::vector<std::string> out;
   mp_image_pointers(m_impl->handle.get(), "", out);
+  return out;
+}
+
+std::vector<std::string> MsgpackDocument::float32_pointers() const {
+  std::vector<std::string> out;
+  mp_float32_pointers(m_impl->handle.get(), "", out);
   return out;
 }
 

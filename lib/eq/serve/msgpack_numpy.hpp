@@ -48,6 +48,9 @@ class MsgpackDocument {
   std::optional<std::string> string(const MemberPath& path) const;
   // The JSON Pointers of the arrays that could be images (uint8, 2 or 3 axes), in order.
   std::vector<std::string> image_pointers() const;
+  // The JSON Pointers (of to_json()'s view) of the values held in single precision: float32
+  // arrays and numpy scalars, msgpack float32 numbers; in order, none inside another.
+  std::vector<std::string> float32_pointers() const;
 
   nlohmann::ordered_json to_json() const;
   // The message with the values at the paths of `replaced` (arrays) in place of the originals.

@@ -217,6 +217,15 @@ NdArray from_json(const nlohmann::ordered_json& value, const std::string& dtype,
   return array;
 }
 
+bool is_float32_dtype(const std::string& dtype) {
+  try {
+    const NdKind kind = ndarray_kind(dtype);
+    return kind.kind == 'f' && kind.size == 4;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
 bool is_uint8_dtype(const std::string& dtype) {
   // numpy's spellings of uint8 (np.dtype accepts each): the descr json-numpy and dtype.str
   // write, and the names a client may write by hand.

@@ -62,6 +62,8 @@ struct ImageArray {
 
 // numpy's spellings of uint8: "|u1" (json-numpy's and dtype.str), "<u1", "u1", "uint8", "B", ...
 bool is_uint8_dtype(const std::string& dtype);
+// float32 ("<f4", "=f4", "|f4"): numbers stored in it are rounded to single precision.
+bool is_float32_dtype(const std::string& dtype);
 // Throws eq::Error naming `where` unless the array is an 8-bit image of the layout (see above).
 ImageArray to_image(const NdArray& array, ImageLayout layout, const std::string& where);
 // The shape is [H, W, C] (or [C, H, W] for chw), or [H, W] for one channel unless

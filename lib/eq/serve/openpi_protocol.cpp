@@ -118,8 +118,11 @@ std::string OpenpiStep::answer(std::string_view upstream_message, const Prepared
         bare ? action::Json{{"actions", answer->to_json()}} : answer->to_json();
     const action::Json mapped = m_mapper.to_observation(canonical, prepared.canonical.record);
     std::string sent = answer->repack(bare ? mapped.at("actions") : mapped);
-    const action::Json executed = MsgpackDocument(sent, m_settings.max_array_bytes).to_json();
+    const MsgpackDocument sent_document(sent, m_settings.max_array_bytes);
+    const action::Json executed = sent_document.to_json();
     entry.executed_action = bare ? action::Json{{"actions", executed}} : executed;
+    for (const auto& pointer : sent_document.float32_pointers())
+      entry.executed_float32.push_back(bare ? "/actions" + pointer : pointer);
     entry.canonical_action = std::move(canonical);
     entry.observation = prepared.observation;
     entry.transform = to_json(prepared.canonical.record);

@@ -233,6 +233,10 @@ std::string OpenvlaStep::answer(const std::string& upstream_body, const Prepared
     unpack_numpy(decoded, m_settings.max_array_bytes);
     entry.executed_action = action::Json::object();
     entry.executed_action[key] = decoded;
+    for (const auto& slot : slots) {
+      if (is_float32_dtype(slot.dtype))
+        entry.executed_float32.push_back("/" + key + slot.pointer.to_string());
+    }
     entry.canonical_action = std::move(canonical);
     entry.observation = prepared.observation;
     entry.transform = to_json(prepared.canonical.record);

@@ -139,6 +139,9 @@ void StepLog::write_step(long step, const StepEntry& entry) {
   if (entry.approximate) {
     line["eq_approximate"] = true;
   }
+  if (!entry.executed_float32.empty()) {
+    line["executed_float32"] = entry.executed_float32;
+  }
   if (entry.proxy_ms >= 0) {
     line["proxy_ms"] = std::round(entry.proxy_ms * 1000.0) / 1000.0;
   }

@@ -7,11 +7,14 @@
 //   DIR/steps.jsonl          one JSON line per step, in the order the steps finished:
 //     {"step": N, "observation": "obs/00000N.png", "transform": {...eq-canon's record...},
 //      "canonical_action": ..., "executed_action": ..., "instruction": "...",
-//      "image": "/images/cam_high", "layout": "chw", "eq_approximate": true, "proxy_ms": 0.8}
+//      "image": "/images/cam_high", "layout": "chw", "eq_approximate": true, "proxy_ms": 0.8,
+//      "executed_float32": ["/actions"]}
 //     (instruction only when the request had one; image: the member canonicalized; layout:
 //     how its array held the pixels, "hwc" or "chw" (a grey H x W image: "hwc");
 //     eq_approximate only when the schema's world map is an approximation; proxy_ms:
-//     StepEntry);
+//     StepEntry; executed_float32 only when the answer held single-precision values: the JSON
+//     Pointers, into executed_action, of the values that were rounded to float32 when sent, so
+//     that eq-check runs compares them in that precision);
 //   DIR/obs/00000N.png       the camera image as the client sent it (before canonicalization);
 //   DIR/schema.json          the action schema of the run, for eq-check runs -s DIR/schema.json.
 // A step's image is encoded and written (under a temporary name, then renamed) before its line,
@@ -31,6 +34,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "eq/action/json.hpp"
 
@@ -45,6 +49,10 @@ struct StepEntry {
   std::string image;   // the member path of the camera image (its JSON Pointer)
   std::string layout;  // "hwc" or "chw"; empty: not logged
   bool approximate = false;
+  // JSON Pointers into executed_action of the values the answer sent as float32 (logged as
+  // "executed_float32" when not empty): executed_action holds what was sent, so these are
+  // the mapped values rounded to single precision.
+  std::vector<std::string> executed_float32;
   // The proxy's own time on the request's path (decoding, canonicalization, encoding, and the
   // same for the answer; not the server's time nor the sockets'), in ms; logged as "proxy_ms"
   // when >= 0 (eq-check runs ignores it).

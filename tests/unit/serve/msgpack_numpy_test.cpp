@@ -104,6 +104,17 @@ TEST(MsgpackNumpy, NestedPathsBareArraysAndImages) {
   EXPECT_TRUE(bare.image_pointers().empty());
 }
 
+TEST(MsgpackNumpy, NamesTheValuesHeldInSinglePrecision) {
+  // The float32 chunk, not the float64 timing.
+  EXPECT_EQ(MsgpackDocument(kAnswer, kNoLimit).float32_pointers(),
+            std::vector<std::string>{"/actions"});
+  // A float32 numpy scalar, its key's slash escaped; not the uint8 image nor the integer.
+  EXPECT_EQ(MsgpackDocument(kRequest, kNoLimit).float32_pointers(),
+            std::vector<std::string>{"/observation~1state"});
+  EXPECT_EQ(MsgpackDocument(kBareChunk, kNoLimit).float32_pointers(), std::vector<std::string>{""});
+  EXPECT_TRUE(MsgpackDocument(kAloha, kNoLimit).float32_pointers().empty());
+}
+
 TEST(MsgpackNumpy, ReadsWhatPythonPacked) {
   const MsgpackDocument answer(kAnswer, kNoLimit);
   ASSERT_TRUE(answer.is_map());
