@@ -1,7 +1,5 @@
 #include "eq/dataset/hdf5.hpp"
 
-#include <hdf5.h>
-
 #include <algorithm>
 #include <cstring>
 #include <functional>
@@ -14,84 +12,13 @@
 #include "eq/batch/ordered_pool.hpp"
 #include "eq/canvas.hpp"
 #include "eq/dataset/file_run.hpp"
+#include "eq/dataset/hdf5_images.hpp"
 #include "eq/dataset/step_canonicalizer.hpp"
 #include "eq/error.hpp"
 #include "eq/io/atomic_file.hpp"
 
 namespace eq::dataset {
 namespace {
-
-// An HDF5 identifier closed by its own close function.
-class Hdf5Id {
- public:
-  Hdf5Id() = default;
-  Hdf5Id(hid_t id, herr_t (*close)(hid_t)) : m_id(id), m_close(close) {}
-  ~Hdf5Id() { reset(); }
-  Hdf5Id(Hdf5Id&& other) noexcept : m_id(other.m_id), m_close(other.m_close) { other.m_id = -1; }
-  Hdf5Id& operator=(Hdf5Id&& other) noexcept {
-    if (this != &other) {
-      reset();
-      m_id = other.m_id;
-      m_close = other.m_close;
-      other.m_id = -1;
-    }
-    return *this;
-  }
-  Hdf5Id(const Hdf5Id&) = delete;
-  Hdf5Id& operator=(const Hdf5Id&) = delete;
-  hid_t get() const { return m_id; }
-  bool valid() const { return m_id >= 0; }
-  void reset() {
-    if (m_id >= 0 && m_close)
-      m_close(m_id);
-    m_id = -1;
-  }
-
- private:
-  hid_t m_id = -1;
-  herr_t (*m_close)(hid_t) = nullptr;
-};
-
-void hdf5_check(herr_t status, const std::string& what) {
-  if (status < 0)
-    throw Error(what);
-}
-
-bool hdf5_has_link(hid_t location, const std::string& path) {
-  // Each component must exist before the next is asked for (H5Lexists' rule).
-  std::size_t slash = 0;
-  while ((slash = path.find('/', slash + 1)) != std::string::npos) {
-    if (H5Lexists(location, path.substr(0, slash).c_str(), H5P_DEFAULT) <= 0)
-      return false;
-  }
-  return H5Lexists(location, path.c_str(), H5P_DEFAULT) > 0;
-}
-
-std::vector<hsize_t> hdf5_dims(hid_t dataset) {
-  Hdf5Id space(H5Dget_space(dataset), H5Sclose);
-  const int rank = H5Sget_simple_extent_ndims(space.get());
-  std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
-  if (rank > 0)
-    H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
-  return dims;
-}
-
-// The name of link `index` of `group`, in name order.
-std::string hdf5_link_name(hid_t group, hsize_t index) {
-  const ssize_t length =
-      H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, index, nullptr, 0, H5P_DEFAULT);
-  std::string name(static_cast<std::size_t>(std::max<ssize_t>(length, 0)), '\0');
-  H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, index, name.data(), name.size() + 1,
-                     H5P_DEFAULT);
-  return name;
-}
-
-std::string hdf5_shape_text(const std::vector<hsize_t>& dims) {
-  std::string text;
-  for (std::size_t i = 0; i < dims.size(); ++i)
-    text += (i ? " x " : "") + std::to_string(dims[i]);
-  return text.empty() ? "a scalar" : text;
-}
 
 // Copies the attributes of one object to another (the root group, which H5Ocopy cannot copy).
 void hdf5_copy_attributes(hid_t from, hid_t to, const std::string& where) {
@@ -125,37 +52,6 @@ void hdf5_copy_attributes(hid_t from, hid_t to, const std::string& where) {
         (H5Tget_class(type.get()) == H5T_STRING && H5Tis_variable_str(type.get()) > 0))
       H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, bytes.data());
   }
-}
-
-// A dataset access property list whose chunk cache holds every chunk one step's slab (index
-// 0 of the first dimension) touches, so that reading or writing a T x H x W x C dataset step
-// by step decompresses and compresses each chunk once, however many steps a chunk spans and
-// however large the images (HDF5's default cache, 1 MB, holds the chunks of one 128 x 128
-// RGB step at most; a chunk evicted half written is compressed, written, read back and
-// decompressed at the next step). Fully read or written chunks go first (w0 = 1). For a
-// contiguous dataset, the default list.
-Hdf5Id hdf5_step_access(hid_t dataset) {
-  Hdf5Id access(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
-  Hdf5Id create(H5Dget_create_plist(dataset), H5Pclose);
-  if (!access.valid() || !create.valid() || H5Pget_layout(create.get()) != H5D_CHUNKED)
-    return access;
-  const auto dims = hdf5_dims(dataset);
-  std::vector<hsize_t> chunk(dims.size(), 1);
-  if (dims.empty() || H5Pget_chunk(create.get(), static_cast<int>(chunk.size()), chunk.data()) < 0)
-    return access;
-  Hdf5Id type(H5Dget_type(dataset), H5Tclose);
-  std::size_t chunks = 1;
-  std::size_t chunk_bytes = H5Tget_size(type.get());
-  for (std::size_t d = 0; d < dims.size(); ++d) {
-    chunk_bytes *= static_cast<std::size_t>(std::max<hsize_t>(chunk[d], 1));
-    if (d > 0)
-      chunks *= static_cast<std::size_t>((dims[d] + chunk[d] - 1) / std::max<hsize_t>(chunk[d], 1));
-  }
-  // Twice the chunks of a step (the next step's row may start before the last one's is
-  // evicted), and about 100 hash slots per chunk, as HDF5's guide advises.
-  const std::size_t bytes = std::max<std::size_t>(2 * chunks * chunk_bytes, 1 << 20);
-  H5Pset_chunk_cache(access.get(), 100 * 2 * chunks + 1, bytes, 1.0);
-  return access;
 }
 
 // Every string of a JSON document that starts with '/' (the pointers of an action schema:
@@ -282,15 +178,6 @@ std::string hdf5_without_members(const std::string& json, std::initializer_list<
   return out.empty() ? "{}" : out + "}";
 }
 
-// One image dataset of a demo: T x H x W (x C) uint8, read from the input file's dataset and
-// written to the output file's.
-struct Hdf5ImageSet {
-  Hdf5Id dataset;
-  Hdf5Id output;
-  std::vector<hsize_t> dims;
-  int rows = 0, cols = 0, channels = 1;
-};
-
 struct Hdf5StepTask {
   int step = 0;
   std::vector<cv::Mat> images;
@@ -317,23 +204,15 @@ class Hdf5File {
     io::AtomicFile out_file(output, replace, m_options.fsync);
     io::AtomicFile record_file(records, replace, m_options.fsync);
     {
-      // No sieve buffer: a step of a contiguous dataset is one block of the file, read and
-      // written in one call; through the 64 kB sieve, writing a step first read the block
-      // around it back from the new file (17 % of the time of a LIBERO file).
-      Hdf5Id access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-      hdf5_check(H5Pset_sieve_buf_size(access.get(), 0), "cannot set up HDF5");
-      Hdf5Id in(H5Fopen(input.c_str(), H5F_ACC_RDONLY, access.get()), H5Fclose);
-      if (!in.valid())
-        throw Error("cannot open " + quote(input) + " as an HDF5 file (cut short or not HDF5)");
-      if (!hdf5_has_link(in.get(), "data"))
-        throw Error(quote(input) + " has no group 'data' (not a LIBERO or robomimic file)");
+      const Hdf5Id access = hdf5_stepwise_file_access();
+      const Hdf5Id in = hdf5_open_demonstrations(input, access.get());
       Hdf5Id out(
           H5Fcreate(out_file.temporary_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()),
           H5Fclose);
       if (!out.valid())
         throw Error("cannot create the HDF5 file for " + quote(output));
       copy_all(in.get(), out.get());
-      for (const auto& demo : demos(in.get()))
+      for (const auto& demo : hdf5_demos(in.get(), m_input))
         this->demo(in.get(), out.get(), demo, record_file, progress);
       hdf5_check(H5Fflush(out.get(), H5F_SCOPE_GLOBAL), "cannot write " + quote(output));
     }
@@ -430,73 +309,6 @@ class Hdf5File {
     }
   }
 
-  // The demos of data/ that hold the first image dataset, in the order of their numbers.
-  std::vector<std::string> demos(hid_t in) const {
-    Hdf5Id data(H5Gopen2(in, "data", H5P_DEFAULT), H5Gclose);
-    H5G_info_t info;
-    hdf5_check(H5Gget_info(data.get(), &info), "cannot read " + where("data"));
-    std::vector<std::string> names;
-    for (hsize_t i = 0; i < info.nlinks; ++i) {
-      const std::string name = hdf5_link_name(data.get(), i);
-      if (name.rfind("demo_", 0) == 0)
-        names.push_back("data/" + name);
-    }
-    std::sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
-      return a.size() != b.size() ? a.size() < b.size() : a < b;
-    });
-    if (names.empty())
-      throw Error(where("data") + " holds no demo_<i> group");
-    return names;
-  }
-
-  Hdf5ImageSet open_images(hid_t demo, const std::string& demo_path, const std::string& key,
-                           std::optional<hsize_t> steps) const {
-    if (!hdf5_has_link(demo, key))
-      throw Error(where(demo_path) + " has no dataset " + quote(key));
-    Hdf5ImageSet set;
-    {
-      Hdf5Id probe(H5Dopen2(demo, key.c_str(), H5P_DEFAULT), H5Dclose);
-      if (!probe.valid())
-        throw Error(where(demo_path + "/" + key) + " is not a dataset");
-      const Hdf5Id access = hdf5_step_access(probe.get());
-      probe.reset();  // a dataset opened again while open keeps its first chunk cache
-      set.dataset = Hdf5Id(H5Dopen2(demo, key.c_str(), access.get()), H5Dclose);
-    }
-    if (!set.dataset.valid())
-      throw Error(where(demo_path + "/" + key) + " is not a dataset");
-    set.dims = hdf5_dims(set.dataset.get());
-    Hdf5Id type(H5Dget_type(set.dataset.get()), H5Tclose);
-    const bool bytes = H5Tget_class(type.get()) == H5T_INTEGER && H5Tget_size(type.get()) == 1;
-    const bool shaped = (set.dims.size() == 3 || set.dims.size() == 4) &&
-                        (set.dims.size() == 3 || (set.dims[3] >= 1 && set.dims[3] <= 4));
-    if (!bytes || !shaped) {
-      throw Error(where(demo_path + "/" + key) + " is " + hdf5_shape_text(set.dims) +
-                  (bytes ? "" : " of other than 8-bit samples") +
-                  ": expected T x H x W x C uint8 images (C from 1 to 4)");
-    }
-    if (steps && set.dims[0] != *steps) {
-      throw Error(where(demo_path + "/" + key) + " has " + std::to_string(set.dims[0]) +
-                  " images, not one per step (" + std::to_string(*steps) + ")");
-    }
-    set.rows = static_cast<int>(set.dims[1]);
-    set.cols = static_cast<int>(set.dims[2]);
-    set.channels = set.dims.size() == 4 ? static_cast<int>(set.dims[3]) : 1;
-    return set;
-  }
-
-  // The hyperslab of step `step` of an image set, in the file and in memory.
-  static void step_slab(const Hdf5ImageSet& set, int step, Hdf5Id& file_space,
-                        Hdf5Id& memory_space) {
-    std::vector<hsize_t> start(set.dims.size(), 0), count = set.dims;
-    start[0] = static_cast<hsize_t>(step);
-    count[0] = 1;
-    file_space = Hdf5Id(H5Dget_space(set.dataset.get()), H5Sclose);
-    H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
-                        nullptr);
-    memory_space =
-        Hdf5Id(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
-  }
-
   void demo(hid_t in, hid_t out, const std::string& path, io::AtomicFile& record_file,
             batch::Progress& progress) const {
     Hdf5Id input(H5Gopen2(in, path.c_str(), H5P_DEFAULT), H5Gclose);
@@ -504,14 +316,15 @@ class Hdf5File {
     if (!input.valid() || !group.valid())
       throw Error("cannot open " + where(path) + " (a damaged file?)");
     std::vector<Hdf5ImageSet> images;
+    std::vector<Hdf5Id> outputs;  // the output's dataset of each image set
     for (const auto& key : m_options.images) {
-      images.push_back(
-          open_images(input.get(), path, key,
-                      images.empty() ? std::nullopt : std::optional<hsize_t>(images[0].dims[0])));
+      images.push_back(hdf5_open_images(
+          input.get(), m_input, path, key,
+          images.empty() ? std::nullopt : std::optional<hsize_t>(images[0].dims[0])));
       auto& set = images.back();
       const Hdf5Id access = hdf5_step_access(set.dataset.get());
-      set.output = Hdf5Id(H5Dopen2(group.get(), key.c_str(), access.get()), H5Dclose);
-      if (!set.output.valid())
+      outputs.emplace_back(H5Dopen2(group.get(), key.c_str(), access.get()), H5Dclose);
+      if (!outputs.back().valid())
         throw Error("cannot open the output's " + where(path + "/" + key));
       // The canonical images must have the dataset's shape: the canvas must be the image.
       const OrbitSpec spec = m_options.orbit.spec();
@@ -545,12 +358,8 @@ class Hdf5File {
       task.step = next_step++;
       std::lock_guard lock(hdf5_lock);
       for (std::size_t i = 0; i < images.size(); ++i) {
-        const auto& set = images[i];
-        cv::Mat image(set.rows, set.cols, CV_8UC(set.channels));
-        Hdf5Id file_space, memory_space;
-        step_slab(set, task.step, file_space, memory_space);
-        if (H5Dread(set.dataset.get(), H5T_NATIVE_UCHAR, memory_space.get(), file_space.get(),
-                    H5P_DEFAULT, image.data) < 0) {
+        cv::Mat image;
+        if (!hdf5_read_step(images[i], static_cast<hsize_t>(task.step), image)) {
           throw Error("cannot read " + where(path) + " step " + std::to_string(task.step) + " " +
                       quote(m_options.images[i]) + " (a damaged file?)");
         }
@@ -598,8 +407,8 @@ class Hdf5File {
           if (image.rows != set.rows || image.cols != set.cols || !image.isContinuous())
             throw Error(at + ": the canonical image is not the dataset's size");
           Hdf5Id file_space, memory_space;
-          step_slab(set, result.step, file_space, memory_space);
-          hdf5_check(H5Dwrite(set.output.get(), H5T_NATIVE_UCHAR, memory_space.get(),
+          hdf5_step_slab(set, static_cast<hsize_t>(result.step), file_space, memory_space);
+          hdf5_check(H5Dwrite(outputs[i].get(), H5T_NATIVE_UCHAR, memory_space.get(),
                               file_space.get(), H5P_DEFAULT, image.data),
                      "cannot write " + at);
         }

@@ -14,6 +14,7 @@
 
 #include "eq/batch/ordered_pool.hpp"
 #include "eq/dataset/file_run.hpp"
+#include "eq/dataset/rlds_images.hpp"
 #include "eq/dataset/step_canonicalizer.hpp"
 #include "eq/dataset/tfrecord.hpp"
 #include "eq/error.hpp"
@@ -105,14 +106,8 @@ class RldsShard {
     auto& features = *example.mutable_features()->mutable_feature();
     // The images of the --image keys, one bytes list each.
     std::vector<tensorflow::BytesList*> images;
-    for (const auto& key : m_options.images) {
-      auto found = features.find(key);
-      if (found == features.end())
-        throw Error(where + " has no feature " + quote(key));
-      if (!found->second.has_bytes_list())
-        throw Error(where + " feature " + quote(key) + " is not a bytes list of encoded images");
-      images.push_back(found->second.mutable_bytes_list());
-    }
+    for (const auto& key : m_options.images)
+      images.push_back(&rlds_image_list(example, key, where));
     const int steps = images[0]->value_size();
     for (std::size_t i = 1; i < images.size(); ++i) {
       if (images[i]->value_size() != steps) {
