@@ -120,7 +120,7 @@ endif()
 # Plug-ins: shared objects loaded with dlopen only when a tool needs them, so that a tool pays
 # for imgcodecs or dnn (and their ~140 shared libraries) only when it uses them.
 file(GLOB EQ_PLUGIN_SOURCES CONFIGURE_DEPENDS lib/eq/plugin/*.cpp)
-list(FILTER EQ_PLUGIN_SOURCES EXCLUDE REGEX "/eq_torch\\.cpp$")
+list(FILTER EQ_PLUGIN_SOURCES EXCLUDE REGEX "/eq_(torch|datasets)\\.cpp$")  # below
 foreach(src ${EQ_PLUGIN_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_library(${name} MODULE ${src})
@@ -207,6 +207,8 @@ if(Protobuf_FOUND AND Protobuf_PROTOC_EXECUTABLE)
   add_library(eq_dataset_proto STATIC ${EQ_PROTO_SOURCES})
   target_include_directories(eq_dataset_proto SYSTEM PUBLIC ${EQ_PROTO_OUT})
   target_link_libraries(eq_dataset_proto PUBLIC protobuf::libprotobuf)
+  # Position-independent: the dataset plug-in (below) links it too.
+  set_target_properties(eq_dataset_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_sources(eq-dataset PRIVATE lib/eq/dataset/rlds.cpp lib/eq/dataset/rlds_images.cpp)
   target_link_libraries(eq-dataset PRIVATE eq_dataset_proto)
   target_compile_definitions(eq-dataset PRIVATE EQ_DATASET_RLDS)
@@ -229,6 +231,32 @@ if(EQ_HDF5_FOUND)
   message(STATUS "eq-dataset hdf5: built (libhdf5 ${EQ_HDF5_VERSION})")
 else()
   message(STATUS "eq-dataset hdf5: not built (apt-get install libhdf5-dev)")
+endif()
+# The dataset plug-in eq_datasets.so (lib/eq/plugin/dataset_abi.hpp): the step readers of
+# hdf5_images.cpp and rlds_images.cpp, eq-dataset's own, for eq-fit --dataset, which would
+# otherwise pay libhdf5's and protobuf's ~35 shared libraries (about 20 ms) at every start.
+# Built with the formats whose libraries were found; the few eqlib sources the readers use are
+# compiled into it (a plug-in links no static library of ours).
+if(EQ_HDF5_FOUND OR TARGET eq_dataset_proto)
+  add_library(eq_datasets MODULE lib/eq/plugin/eq_datasets.cpp lib/eq/error.cpp)
+  set_target_properties(eq_datasets PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/plugins")
+  target_include_directories(eq_datasets PRIVATE lib)
+  target_link_libraries(eq_datasets PRIVATE eq_warnings opencv_core)
+  if(TARGET eq_dataset_proto)
+    target_sources(eq_datasets PRIVATE lib/eq/dataset/rlds_images.cpp lib/eq/dataset/tfrecord.cpp
+                                       lib/eq/dataset/crc32c.cpp lib/eq/io/atomic_file.cpp)
+    target_compile_definitions(eq_datasets PRIVATE EQ_DATASET_RLDS)
+    target_link_libraries(eq_datasets PRIVATE eq_dataset_proto)
+  endif()
+  if(EQ_HDF5_FOUND)
+    target_sources(eq_datasets PRIVATE lib/eq/dataset/hdf5_handle.cpp lib/eq/dataset/hdf5_images.cpp)
+    target_include_directories(eq_datasets SYSTEM PRIVATE ${EQ_HDF5_INCLUDE_DIRS})
+    target_compile_definitions(eq_datasets PRIVATE EQ_DATASET_HDF5)
+    target_link_libraries(eq_datasets PRIVATE PkgConfig::EQ_HDF5)
+  endif()
+  install(TARGETS eq_datasets LIBRARY DESTINATION ${EQ_PLUGIN_DIR})
+  list(APPEND EQ_PLUGINS eq_datasets)
+  add_dependencies(eq-fit eq_datasets)
 endif()
 if(EQ_PLUGINS)
   add_dependencies(eq-dataset ${EQ_PLUGINS})

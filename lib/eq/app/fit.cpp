@@ -32,6 +32,29 @@ void FitToolOptions::validate() const {
     throw UsageError("--max-pixels must be at least 1");
   if (!inputs.records.empty() && inputs.images != "-")
     throw UsageError("give the images as INPUT or as --records FILE, not both");
+  const io::DatasetSelection& dataset = inputs.dataset;
+  if (dataset.format.empty()) {
+    if (!dataset.key.empty())
+      throw UsageError("-i KEY names the images of a dataset: give --dataset hdf5 or rlds too");
+    if (every_given)
+      throw UsageError("--every N takes steps of a dataset: give --dataset hdf5 or rlds too");
+    return;
+  }
+  const std::string what = "--dataset " + dataset.format;
+  if (!inputs.records.empty())
+    throw UsageError(what + " reads its FILEs, not --records");
+  if (dataset.key.empty()) {
+    throw UsageError(what + " needs -i KEY: " +
+                     (dataset.format == "hdf5" ? "the image dataset of each demo, such as "
+                                                 "obs/agentview_rgb"
+                                               : "the image feature, such as "
+                                                 "steps/observation/image"));
+  }
+  if (dataset.files.empty())
+    throw UsageError(what + " needs its " + (dataset.format == "hdf5" ? "FILEs" : "SHARDs") +
+                     " (standard input is not read)");
+  if (dataset.every < 1)
+    throw UsageError("--every must be at least 1, not " + std::to_string(dataset.every));
 }
 
 int run_fit(const FitToolOptions& options, std::FILE* out) {
@@ -80,9 +103,11 @@ int fit_main(int argc, char** argv) {
                  "write the model to this file (JSON; a network: TorchScript, MODEL.pt)")
       ->type_name("FILE")
       ->required();
-  CLI::Option* input =
-      app.add_option("INPUT", options.inputs.images, "a folder or a frame stream (- for stdin)")
-          ->type_name("");
+  std::vector<std::string> input_paths;
+  CLI::Option* input = app.add_option("INPUT", input_paths,
+                                      "a folder or a frame stream (- for stdin); with --dataset, "
+                                      "the HDF5 files or RLDS shards")
+                           ->type_name("");
   app.add_option("--records", options.inputs.records,
                  "read image paths from this record stream (JSON Lines; - for stdin)")
       ->type_name("FILE")
@@ -90,6 +115,20 @@ int fit_main(int argc, char** argv) {
   app.add_option("--root", options.inputs.root, "folder the record paths are relative to")
       ->type_name("DIR")
       ->needs("--records");
+  io::DatasetSelection& dataset = options.inputs.dataset;
+  app.add_option("--dataset", dataset.format,
+                 "read the images of a dataset in its own format: hdf5 (LIBERO, robomimic) or "
+                 "rlds (TFRecord shards)")
+      ->check(CLI::IsMember({"hdf5", "rlds"}))
+      ->type_name("FORMAT");
+  app.add_option("-i,--image", dataset.key,
+                 "the dataset's image: below each demo (obs/agentview_rgb) or the feature "
+                 "(steps/observation/image)")
+      ->type_name("KEY");
+  CLI::Option* every =
+      app.add_option("--every", dataset.every, "take every Nth step of each demo or episode")
+          ->capture_default_str()
+          ->type_name("N");
   FeatureSpec& features = options.features;
   std::vector<CLI::Option*> linear;
   linear.push_back(
@@ -181,8 +220,19 @@ int fit_main(int argc, char** argv) {
                                  "the last)"));
   app.footer(
       "With no INPUT, or when INPUT is -, read a frame stream on standard input.\n"
+      "With --dataset hdf5 or rlds, INPUT... are the dataset's files.\n"
       "See eq-fit(1) and eq(7).");
   return run_tool(app, argc, argv, [&] {
+    if (!dataset.format.empty()) {
+      dataset.files = input_paths;
+    } else if (input_paths.size() > 1) {
+      throw UsageError("give one folder or frame stream as INPUT, not " +
+                       std::to_string(input_paths.size()) +
+                       " (several files are read with --dataset hdf5 or rlds)");
+    } else if (!input_paths.empty()) {
+      options.inputs.images = input_paths[0];
+    }
+    options.every_given = every->count() > 0;
     for (const CLI::Option* o : linear) {
       if (o->count() > 0)
         options.linear_options_given.push_back(o->get_name());

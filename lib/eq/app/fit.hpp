@@ -23,6 +23,9 @@ struct FitToolOptions {
   FeatureSpec features;
   FitOptions fitting;
   FitInputs inputs;
+  // --dataset FORMAT, -i KEY, --every N: the images of HDF5 files or RLDS shards (the INPUTs)
+  // instead of a folder or a frame stream; every_given: --every was on the command line.
+  bool every_given = false;
   std::string model_path;  // --model FILE, required
   long long max_pixels = static_cast<long long>(io::Limits{}.max_pixels);
   std::string network;             // --network gcnn|refcnn; empty: the linear model

@@ -88,7 +88,16 @@ void for_each_training_image(const FitInputs& inputs, const io::Limits& limits,
                              const Visit& visit) {
   long images = 0;
   std::string what;
-  if (!inputs.records.empty()) {
+  if (!inputs.dataset.format.empty()) {
+    images = io::for_each_dataset_image(inputs.dataset, limits, visit);
+    const auto& files = inputs.dataset.files;
+    what = files.size() == 1
+               ? quote(files[0])
+               : "the " + std::to_string(files.size()) + " " + inputs.dataset.format + " files";
+    if (images == 0)
+      throw Error(what + (files.size() == 1 ? " holds" : " hold") + " no image " +
+                  quote(inputs.dataset.key) + " to fit on");
+  } else if (!inputs.records.empty()) {
     images = visit_records(inputs, limits, visit);
     what = inputs.records == "-" ? "standard input" : quote(inputs.records);
   } else if (inputs.images != "-" && fs::is_directory(inputs.images)) {
