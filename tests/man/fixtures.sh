@@ -26,11 +26,11 @@
 #   pick.schema.json  $EQ_SOURCE_DIR/examples/pick.schema.json, or an equivalent schema
 #                     (/pick pixel_point, /angle planar_angle) when the file is not there yet
 #   step.schema.json  $EQ_SOURCE_DIR/examples/libero_step.schema.json (a LIBERO step action)
-#   rlds/             for eq-dataset.1 only (PAGE given as the second argument), when protoc and
+#   rlds/             for eq-dataset.1 and eq-fit.1 only (PAGE given as the second argument), when protoc and
 #                     python3-protobuf are installed: two RLDS shards of a LIBERO-like set,
 #                     libero-train.tfrecord-0000{0,1}-of-00002, with dataset_info.json and
 #                     features.json (tests/cli/rlds_fixture.py)
-#   libero.hdf5       for eq-dataset.1 only, when python3-h5py is installed: a LIBERO-layout file
+#   libero.hdf5       for eq-dataset.1 and eq-fit.1 only, when python3-h5py is installed: a LIBERO-layout file
 #                     of two demos (tests/cli/hdf5_fixture.py)
 #   demo.schema.json  $EQ_SOURCE_DIR/examples/libero_hdf5_step.schema.json
 # Only perl and coreutils are needed; python is used only to find scikit-image's data when it
@@ -92,7 +92,7 @@ EOF
 fi
 
 cp "$src/examples/libero_step.schema.json" "$dir/step.schema.json"
-if [ "$page" = eq-dataset.1 ] && command -v protoc >/dev/null &&
+if { [ "$page" = eq-dataset.1 ] || [ "$page" = eq-fit.1 ]; } && command -v protoc >/dev/null &&
   /usr/bin/python3 -c 'import google.protobuf, numpy, PIL' 2>/dev/null; then
   mkdir "$dir/.py" "$dir/rlds"
   protoc --python_out="$dir/.py" -I "$src/lib/eq/dataset/proto" \
@@ -101,7 +101,7 @@ if [ "$page" = eq-dataset.1 ] && command -v protoc >/dev/null &&
   mv "$dir"/.rlds/libero-train.* "$dir"/.rlds/*.json "$dir/rlds/"
   rm -rf "$dir/.py" "$dir/.rlds"
 fi
-if [ "$page" = eq-dataset.1 ] && /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
+if { [ "$page" = eq-dataset.1 ] || [ "$page" = eq-fit.1 ]; } && /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
   /usr/bin/python3 "$src/tests/cli/hdf5_fixture.py" make "$dir/.h5"
   mv "$dir/.h5/plain.hdf5" "$dir/libero.hdf5"
   rm -rf "$dir/.h5"
