@@ -114,6 +114,12 @@ bad "not uint8 images" 1 "'$d/bad/float.hdf5' data/demo_0/obs/agentview_rgb is 6
 bad "not images at all" 1 "data/demo_0/obs/ee_pos is 6 x 3 of other than 8-bit samples: expected T x H x W x C uint8 images" \
   --dataset hdf5 -i obs/ee_pos "$d/train.hdf5"
 bad "no images" 1 "'$d/bad/empty.hdf5' holds no image 'obs/agentview_rgb' to fit on" "${h[@]}" "$d/bad/empty.hdf5"
+bad "huge image" 1 "'$d/bad/huge.hdf5' data/demo_0 step 0 announces 100000x100000 pixels (10000000000), more than the limit of" \
+  "${h[@]}" "$d/bad/huge.hdf5"
+bad "--max-pixels" 1 "'$d/train.hdf5' data/demo_0 step 0 announces 48x48 pixels (2304), more than the limit of 2000 pixels" \
+  "${h[@]}" --max-pixels 2000 "$d/train.hdf5"
+bad "--max-pixels (rlds)" 1 "record 0 step 0 'steps/observation/image' announces 48x48 pixels (2304), more than the limit of 2000 pixels" \
+  "${r[@]}" --max-pixels 2000 "$d/rlds/x-train.tfrecord-00000-of-00002"
 bad "cut file" 1 "cannot open '$d/bad/cut.hdf5' as an HDF5 file (cut short or not HDF5)" "${h[@]}" "$d/train.hdf5" "$d/bad/cut.hdf5"
 bad "not HDF5" 1 "cannot open '$d/frames/0000.png' as an HDF5 file" "${h[@]}" "$d/frames/0000.png"
 bad "missing file" 1 "cannot open '$d/none.hdf5' as an HDF5 file" "${h[@]}" "$d/none.hdf5"

@@ -20,6 +20,7 @@ the photograph scaled to 160 pixels wide, upright. DIR gets
   held/           upright crops the training never saw (the camera between two steps of a
                   demo) as up_<k>.png, and each turned by j quarter turns as turn_<k>_<j>.png
   bad/            float.hdf5 (agentview_rgb of float32), empty.hdf5 (demos of 0 steps),
+                  huge.hdf5 (one 100000 x 100000 image announced, no pixel stored),
                   crc-train.tfrecord (a data byte flipped), empty-train.tfrecord (no record),
                   cut.hdf5 (the first half of train.hdf5)
 """
@@ -136,6 +137,9 @@ def make(pydir, out):
 
     with h5py.File(f"{out}/bad/float.hdf5", "w") as f:
         f.create_dataset("data/demo_0/obs/agentview_rgb", data=demos[0].astype(np.float32))
+    with h5py.File(f"{out}/bad/huge.hdf5", "w") as f:  # announced, never written: a few kB
+        f.create_dataset("data/demo_0/obs/agentview_rgb", shape=(1, 100000, 100000, 3),
+                         dtype=np.uint8, chunks=(1, 64, 64, 3))
     with h5py.File(f"{out}/bad/empty.hdf5", "w") as f:
         f.create_dataset("data/demo_0/obs/agentview_rgb", data=np.zeros((0, 48, 48, 3), np.uint8))
     raw = bytearray(open(f"{out}/rlds/x-train.tfrecord-00000-of-00002", "rb").read())

@@ -185,13 +185,25 @@ bool Hdf5ImageSource::open_next_demo() {
   return true;
 }
 
-bool Hdf5ImageSource::next(cv::Mat& image, std::string& label) {
+bool Hdf5ImageSource::upcoming(cv::Size& size) {
   while (!m_set || m_step >= m_set->steps()) {
     if (!open_next_demo())
       return false;
   }
-  const std::string& path = m_files[m_file_index - 1];
-  label = quote(path) + " " + m_demos[m_demo_index - 1] + " step " + std::to_string(m_step);
+  size = cv::Size(m_set->cols, m_set->rows);
+  return true;
+}
+
+std::string Hdf5ImageSource::upcoming_label() const {
+  return quote(m_files[m_file_index - 1]) + " " + m_demos[m_demo_index - 1] + " step " +
+         std::to_string(m_step);
+}
+
+bool Hdf5ImageSource::next(cv::Mat& image, std::string& label) {
+  cv::Size size;
+  if (!upcoming(size))
+    return false;
+  label = upcoming_label();
   if (!hdf5_read_step(*m_set, m_step, image))
     throw Error("cannot read " + label + " " + quote(m_key) + " (a damaged file?)");
   m_step += m_every;

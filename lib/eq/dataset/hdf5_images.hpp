@@ -71,6 +71,12 @@ class Hdf5ImageSource {
   // `every` takes steps 0, N, 2N, ... of each demo. Nothing is opened before next().
   Hdf5ImageSource(std::vector<std::string> files, std::string key, int every = 1);
 
+  // The size of the image next() reads next, or false at the end: what a caller checks before
+  // the image is allocated (a damaged or hostile file may announce 100000 x 100000 pixels).
+  // Throws eq::Error for a bad file, demo or dataset.
+  bool upcoming(cv::Size& size);
+  // The place of that image ("'x.hdf5' data/demo_0 step 3"), after upcoming() returned true.
+  std::string upcoming_label() const;
   // The next image into `image` and its place into `label` ("'x.hdf5' data/demo_0 step 3"), or
   // false at the end. Throws eq::Error for a bad file, demo or dataset.
   bool next(cv::Mat& image, std::string& label);

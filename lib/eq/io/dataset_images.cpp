@@ -1,7 +1,6 @@
 #include "eq/io/dataset_images.hpp"
 
 #include <memory>
-#include <sstream>
 
 #include "eq/error.hpp"
 #include "eq/io/codec.hpp"
@@ -14,7 +13,6 @@ namespace {
 
 struct DatasetsPlugin {
   std::string problem;
-  plugin::DatasetsFormatsFn formats = nullptr;
   plugin::DatasetsOpenFn open = nullptr;
   plugin::DatasetsNextFn next = nullptr;
   plugin::DatasetsCloseFn close = nullptr;
@@ -26,13 +24,10 @@ const DatasetsPlugin& datasets_plugin() {
   static const DatasetsPlugin plugin = [] {
     const PluginLibrary library = open_plugin(
         kDatasetsPluginName, "dataset", "eq_datasets_abi_version", plugin::kDatasetsAbiVersion,
-        {"eq_datasets_formats", "eq_datasets_open", "eq_datasets_next", "eq_datasets_close"},
-        plugin_search_path());
+        {"eq_datasets_open", "eq_datasets_next", "eq_datasets_close"}, plugin_search_path());
     DatasetsPlugin loaded;
     loaded.problem = library.problem;
     if (library.loaded()) {
-      loaded.formats =
-          reinterpret_cast<plugin::DatasetsFormatsFn>(library.symbol("eq_datasets_formats"));
       loaded.open = reinterpret_cast<plugin::DatasetsOpenFn>(library.symbol("eq_datasets_open"));
       loaded.next = reinterpret_cast<plugin::DatasetsNextFn>(library.symbol("eq_datasets_next"));
       loaded.close = reinterpret_cast<plugin::DatasetsCloseFn>(library.symbol("eq_datasets_close"));
@@ -43,17 +38,6 @@ const DatasetsPlugin& datasets_plugin() {
 }
 
 }  // namespace
-
-std::vector<std::string> dataset_formats() {
-  const DatasetsPlugin& plugin = datasets_plugin();
-  std::vector<std::string> formats;
-  if (!plugin.loaded())
-    return formats;
-  std::istringstream lines(plugin.formats());
-  for (std::string line; std::getline(lines, line);)
-    formats.push_back(line);
-  return formats;
-}
 
 long for_each_dataset_image(const DatasetSelection& selection, const Limits& limits,
                             const std::function<void(const cv::Mat&, const std::string&)>& visit) {
@@ -73,12 +57,16 @@ long for_each_dataset_image(const DatasetSelection& selection, const Limits& lim
   long images = 0;
   cv::Mat image;
   for (;;) {
-    plugin.next(source.get(), &image, &step);
+    plugin.next(source.get(), limits.max_pixels, &image, &step);
     if (step.status == plugin::kDatasetEnd)
       return images;
     if (step.status == plugin::kDatasetFailed)
       throw Error(step.message);
     const std::string label = step.label;
+    if (step.status == plugin::kDatasetTooLarge) {
+      check_pixel_limit(step.width, step.height, limits, label);
+      throw Error(label + " is too large");  // not reached: the check throws
+    }
     if (step.status == plugin::kDatasetEncoded) {
       const ByteSpan bytes(image.data, image.total());
       visit(decode_image(bytes, limits, label).image, label);

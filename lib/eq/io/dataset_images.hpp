@@ -31,9 +31,6 @@ struct DatasetSelection {
   int every = 1;                   // steps 0, N, 2N, ... of each demo or episode
 };
 
-// The formats the dataset plug-in reads ("hdf5", "rlds"); empty when it cannot be loaded.
-std::vector<std::string> dataset_formats();
-
 // Calls `visit(image, label)` for every step's image ("'x.hdf5' data/demo_0 step 3",
 // "'x.tfrecord' record 2 step 3 'steps/observation/image'"); returns how many there were.
 // Throws eq::Error (one line) when the plug-in cannot be loaded or lacks the format, and for a

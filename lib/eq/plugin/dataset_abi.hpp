@@ -24,14 +24,17 @@ constexpr int kDatasetsAbiVersion = 1;
 struct DatasetSource;  // opaque: one format's reader over a list of files
 
 enum DatasetStatus : int {
-  kDatasetPixels = 0,   // `image` holds the step's H x W image of C 8-bit channels (HDF5)
-  kDatasetEncoded = 1,  // `image` holds the step's encoded image, 1 x N bytes (RLDS)
-  kDatasetEnd = 2,      // no more steps
-  kDatasetFailed = 3,   // `message` says why
+  kDatasetPixels = 0,    // `image` holds the step's H x W image of C 8-bit channels (HDF5)
+  kDatasetEncoded = 1,   // `image` holds the step's encoded image, 1 x N bytes (RLDS)
+  kDatasetEnd = 2,       // no more steps
+  kDatasetFailed = 3,    // `message` says why
+  kDatasetTooLarge = 4,  // the step's image has more than `max_pixels` pixels: width, height
 };
 
 struct DatasetStep {
   int status = kDatasetFailed;
+  std::uint64_t width = 0;  // the image's size, for kDatasetTooLarge
+  std::uint64_t height = 0;
   char label[1024] = {};    // the step's place: "'x.hdf5' data/demo_0 step 3"
   char message[1024] = {};  // for kDatasetFailed, one line
 };
@@ -39,25 +42,24 @@ struct DatasetStep {
 extern "C" {
 // The plug-in's kDatasetsAbiVersion; the loader refuses a plug-in of another version.
 int eq_datasets_abi_version();
-// The formats built in, one per line ("hdf5\nrlds\n"): a format whose library was missing at
-// build time is left out.
-const char* eq_datasets_formats();
 // A reader of image `key` over the `count` files at `files`, in order, taking steps 0, N, 2N,
 // ... (N = `every`) of each demo or episode. Returns nullptr with `message` filled for a format
-// that is not built in; the files are opened by eq_datasets_next.
+// that is not built in (its library was missing at build time); the files are opened by
+// eq_datasets_next.
 DatasetSource* eq_datasets_open(const char* format, const char* const* files, int count,
                                 const char* key, int every, DatasetStep* message);
-// The next step into `image` and `step`.
-void eq_datasets_next(DatasetSource* source, cv::Mat* image, DatasetStep* step);
+// The next step into `image` and `step`; an HDF5 image of more than `max_pixels` pixels is
+// not read (kDatasetTooLarge; RLDS images are checked by their decoder).
+void eq_datasets_next(DatasetSource* source, std::uint64_t max_pixels, cv::Mat* image,
+                      DatasetStep* step);
 // Frees a source from eq_datasets_open (nullptr is ignored).
 void eq_datasets_close(DatasetSource* source);
 }
 
 using DatasetsAbiVersionFn = int (*)();
-using DatasetsFormatsFn = const char* (*)();
 using DatasetsOpenFn = DatasetSource* (*)(const char*, const char* const*, int, const char*, int,
                                           DatasetStep*);
-using DatasetsNextFn = void (*)(DatasetSource*, cv::Mat*, DatasetStep*);
+using DatasetsNextFn = void (*)(DatasetSource*, std::uint64_t, cv::Mat*, DatasetStep*);
 using DatasetsCloseFn = void (*)(DatasetSource*);
 
 }  // namespace eq::plugin

@@ -40,17 +40,6 @@ __attribute__((visibility("default"))) int eq_datasets_abi_version() {
   return kDatasetsAbiVersion;
 }
 
-__attribute__((visibility("default"))) const char* eq_datasets_formats() {
-  return ""
-#ifdef EQ_DATASET_HDF5
-         "hdf5\n"
-#endif
-#ifdef EQ_DATASET_RLDS
-         "rlds\n"
-#endif
-      ;
-}
-
 __attribute__((visibility("default"))) DatasetSource* eq_datasets_open(const char* format,
                                                                        const char* const* files,
                                                                        int count, const char* key,
@@ -82,14 +71,26 @@ __attribute__((visibility("default"))) DatasetSource* eq_datasets_open(const cha
   return nullptr;
 }
 
-__attribute__((visibility("default"))) void eq_datasets_next(DatasetSource* source, cv::Mat* image,
-                                                             DatasetStep* step) {
+__attribute__((visibility("default"))) void eq_datasets_next(DatasetSource* source,
+                                                             std::uint64_t max_pixels,
+                                                             cv::Mat* image, DatasetStep* step) {
   *step = DatasetStep{};
   try {
     std::string label;
 #ifdef EQ_DATASET_HDF5
     if (source->hdf5) {
-      step->status = source->hdf5->next(*image, label) ? kDatasetPixels : kDatasetEnd;
+      cv::Size size;
+      if (!source->hdf5->upcoming(size)) {
+        step->status = kDatasetEnd;
+      } else if (static_cast<std::uint64_t>(size.width) * static_cast<std::uint64_t>(size.height) >
+                 max_pixels) {
+        step->status = kDatasetTooLarge;  // not allocated: the caller says what is wrong
+        step->width = static_cast<std::uint64_t>(size.width);
+        step->height = static_cast<std::uint64_t>(size.height);
+        label = source->hdf5->upcoming_label();
+      } else {
+        step->status = source->hdf5->next(*image, label) ? kDatasetPixels : kDatasetEnd;
+      }
     }
 #endif
 #ifdef EQ_DATASET_RLDS
