@@ -8,22 +8,7 @@
 # model file. About 3 s.
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
-fit="$EQ_BIN/eq-fit"
-py=/usr/bin/python3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-"$py" -c 'import h5py, numpy, PIL, google.protobuf' 2>/dev/null || {
-  echo "python3-h5py, python3-numpy, python3-pil or python3-protobuf is not installed" >&2; exit 77; }
-command -v protoc >/dev/null || { echo "protoc is not installed" >&2; exit 77; }
-[ -e "$EQ_BIN/plugins/eq_datasets.so" ] || {
-  echo "the dataset plug-in was not built (libhdf5-dev, libprotobuf-dev)" >&2; exit 77; }
-
-mkdir "$tmp/py"
-protoc --python_out="$tmp/py" -I "$EQ_SOURCE_DIR/lib/eq/dataset/proto" \
-  "$EQ_SOURCE_DIR"/lib/eq/dataset/proto/tensorflow/core/example/{feature,example}.proto || exit 1
-"$py" "$here/fit_dataset_fixture.py" make "$tmp/py" "$tmp/d" || exit 1
-d=$tmp/d
+. "$here/fit_dataset.inc"
 same() {  # NAME A B: two model files, byte for byte
   cmp -s "$2" "$3" || { echo "FAIL $1: $(basename "$2") and $(basename "$3") differ"; fail=1; }
 }

@@ -26,37 +26,18 @@ the photograph scaled to 160 pixels wide, upright. DIR gets
 """
 import io
 import os
-import struct
 import sys
 
 import h5py
 import numpy as np
 from PIL import Image
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+from rlds_fixture import write_shard  # noqa: E402  (its framing and CRC-32C, Python's)
+
 PHOTOS = "/usr/lib/python3/dist-packages/skimage/data"
 NAMES = ["astronaut", "chelsea", "coffee", "motorcycle_left"]
 STEPS = 6
-
-
-def crc32c(data):
-    crc = 0xFFFFFFFF
-    for byte in data:
-        crc ^= byte
-        for _ in range(8):
-            crc = (crc >> 1) ^ (0x82F63B78 if crc & 1 else 0)
-    return crc ^ 0xFFFFFFFF
-
-
-def masked(data):
-    crc = crc32c(data)
-    return ((((crc >> 15) | (crc << 17)) & 0xFFFFFFFF) + 0xA282EAD8) & 0xFFFFFFFF
-
-
-def write_shard(path, records):
-    with open(path, "wb") as f:
-        for data in records:
-            head = struct.pack("<Q", len(data))
-            f.write(head + struct.pack("<I", masked(head)) + data + struct.pack("<I", masked(data)))
 
 
 def encode(pixels, kind):
