@@ -88,7 +88,8 @@ TEST_F(NetworkFitTest, TheModelLoadsAsAScorerThatChoosesAsTheReportSays) {
     NetworkFitOptions o = small_options(kind, 6);
     o.held_out = 0;
     const OrbitSpec spec = test::make_spec("C4");
-    const json report = fit_network({images, "", ""}, {}, spec, o, file("m.pt"), file("m.json"));
+    const json report =
+        fit_network({images, "", "", {}}, {}, spec, o, file("m.pt"), file("m.json"));
     EXPECT_EQ(report["images"], 12);
     EXPECT_EQ(report["train_images"], 12);
     EXPECT_TRUE(report["held_out_identity_rate"].is_null());
@@ -121,14 +122,14 @@ TEST_F(NetworkFitTest, TheSameSeedGivesTheSameBytesAndAnotherSeedOthers) {
   const std::string images = folder(10, 28);
   NetworkFitOptions o = small_options(NetworkKind::gcnn, 3);
   const OrbitSpec spec = test::make_spec("D4");
-  fit_network({images, "", ""}, {}, spec, o, file("a.pt"), file("a.json"));
-  fit_network({images, "", ""}, {}, spec, o, file("b.pt"), file("b.json"));
+  fit_network({images, "", "", {}}, {}, spec, o, file("a.pt"), file("a.json"));
+  fit_network({images, "", "", {}}, {}, spec, o, file("b.pt"), file("b.json"));
   o.threads = 2;
-  fit_network({images, "", ""}, {}, spec, o, file("c.pt"), file("c.json"));
-  fit_network({images, "", ""}, {}, spec, o, file("d.pt"), file("d.json"));
+  fit_network({images, "", "", {}}, {}, spec, o, file("c.pt"), file("c.json"));
+  fit_network({images, "", "", {}}, {}, spec, o, file("d.pt"), file("d.json"));
   o.threads = 1;
   o.seed = 2;
-  fit_network({images, "", ""}, {}, spec, o, file("e.pt"), file("e.json"));
+  fit_network({images, "", "", {}}, {}, spec, o, file("e.pt"), file("e.json"));
   EXPECT_EQ(bytes_of(file("a.pt")), bytes_of(file("b.pt")));
   EXPECT_EQ(bytes_of(file("a.json")), bytes_of(file("b.json")));
   EXPECT_EQ(bytes_of(file("c.pt")), bytes_of(file("d.pt")));
@@ -140,7 +141,7 @@ TEST_F(NetworkFitTest, TooFewImagesForTheGroupAreRefusedWithTheCount) {
   NetworkFitOptions o = small_options(NetworkKind::gcnn, 1);
   o.held_out = 0;
   const std::string e = test::error_of([&] {
-    fit_network({images, "", ""}, {}, test::make_spec("D4"), o, file("m.pt"), file("m.json"));
+    fit_network({images, "", "", {}}, {}, test::make_spec("D4"), o, file("m.pt"), file("m.json"));
   });
   EXPECT_NE(e.find("6 training images (6 read, 0 held out) are too few to train a network for "
                    "D4: it needs at least 8"),
@@ -157,7 +158,7 @@ TEST_F(NetworkFitTest, ImagesOfSeveralSizesAreResizedAndSaidOnce) {
   o.input_size = 0;  // the first canvas's side
   testing::internal::CaptureStderr();
   const json report =
-      fit_network({images, "", ""}, {}, test::make_spec("C4"), o, file("m.pt"), file("m.json"));
+      fit_network({images, "", "", {}}, {}, test::make_spec("C4"), o, file("m.pt"), file("m.json"));
   const std::string said = testing::internal::GetCapturedStderr();
   EXPECT_EQ(report["input_size"], 24);
   EXPECT_NE(said.find("007.png#1 has a canvas of 30x30"), std::string::npos) << said;
@@ -171,7 +172,7 @@ TEST_F(NetworkFitTest, ALossThatIsNotFiniteStopsNamingTheEpochAndWritesNothing) 
   NetworkFitOptions o = small_options(NetworkKind::gcnn, 50);
   o.learning_rate = 1e30;
   const std::string e = test::error_of([&] {
-    fit_network({images, "", ""}, {}, test::make_spec("C4"), o, file("m.pt"), file("m.json"));
+    fit_network({images, "", "", {}}, {}, test::make_spec("C4"), o, file("m.pt"), file("m.json"));
   });
   EXPECT_NE(e.find("the training loss is not a finite number"), std::string::npos) << e;
   EXPECT_NE(e.find(" in epoch "), std::string::npos) << e;
@@ -195,7 +196,7 @@ TEST_F(NetworkFitTest, AnInterruptedRunWritesNothingOrKeepsTheLastCheckpoint) {
   NetworkFitOptions o = small_options(NetworkKind::gcnn, 100000);
   interrupt_soon();
   const std::string e = test::error_of([&] {
-    fit_network({images, "", ""}, {}, test::make_spec("C4"), o, file("m.pt"), file("m.json"));
+    fit_network({images, "", "", {}}, {}, test::make_spec("C4"), o, file("m.pt"), file("m.json"));
   });
   EXPECT_NE(e.find("interrupted (SIGINT) in epoch "), std::string::npos) << e;
   EXPECT_NE(e.find("; no model written"), std::string::npos) << e;
@@ -204,7 +205,7 @@ TEST_F(NetworkFitTest, AnInterruptedRunWritesNothingOrKeepsTheLastCheckpoint) {
   o.checkpoints = true;
   interrupt_soon();
   const std::string c = test::error_of([&] {
-    fit_network({images, "", ""}, {}, test::make_spec("C4"), o, file("m.pt"), file("m.json"));
+    fit_network({images, "", "", {}}, {}, test::make_spec("C4"), o, file("m.pt"), file("m.json"));
   });
   EXPECT_NE(c.find("holds the checkpoint of epoch "), std::string::npos) << c;
   ASSERT_TRUE(fs::exists(file("m.pt")));
@@ -216,18 +217,18 @@ TEST_F(NetworkFitTest, OptionsThatDoNotFitAreRefused) {
   NetworkFitOptions o = small_options(NetworkKind::gcnn, 1);
   const OrbitSpec spec = test::make_spec("C4");
   EXPECT_NE(test::error_of([&] {
-              fit_network({images, "", ""}, {}, spec, o, file("m.json"), file("pre.json"));
+              fit_network({images, "", "", {}}, {}, spec, o, file("m.json"), file("pre.json"));
             }).find("a network's model is a TorchScript file"),
             std::string::npos);
   o.kernel = 4;
   EXPECT_NE(test::error_of([&] {
-              fit_network({images, "", ""}, {}, spec, o, file("m.pt"), file("m.json"));
+              fit_network({images, "", "", {}}, {}, spec, o, file("m.pt"), file("m.json"));
             }).find("--kernel must be odd, not 4"),
             std::string::npos);
   o.kernel = 3;
   o.channels = "rbg";
   EXPECT_NE(test::error_of([&] {
-              fit_network({images, "", ""}, {}, spec, o, file("m.pt"), file("m.json"));
+              fit_network({images, "", "", {}}, {}, spec, o, file("m.pt"), file("m.json"));
             }).find("--channels must be grey, rgb or bgr, not 'rbg'"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(file("m.pt")));
