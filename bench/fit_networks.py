@@ -27,6 +27,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -40,10 +41,21 @@ def cpu_timed(argv, stdin):
     start = time.perf_counter()
     p = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE)
-    p.stdin.write(stdin)
-    p.stdin.close()
+    # The input is written by a thread while the output is read: eq-score's records fill the
+    # pipe before it has read every frame, so writing all the input first deadlocks. (Not
+    # communicate(): it reaps the process, and os.wait4 gives its CPU time.)
+    def feed():
+        p.stdin.write(stdin)
+        p.stdin.close()
+    writer = threading.Thread(target=feed)
+    writer.start()
+    err_reader = threading.Thread(target=lambda: errs.append(p.stderr.read()))
+    errs = []
+    err_reader.start()
     out = p.stdout.read()
-    err = p.stderr.read()
+    writer.join()
+    err_reader.join()
+    err = errs[0]
     _, status, usage = os.wait4(p.pid, 0)
     wall = time.perf_counter() - start
     if os.waitstatus_to_exitcode(status) != 0:
