@@ -3,7 +3,11 @@
 its dtype.str such as "<f4", b"shape": its shape}; a numpy scalar {b"__npgeneric__": True,
 b"data": its value, b"dtype": ...}; object, void and complex dtypes are refused, as openpi does
 (no pickle). Unpacking turns those maps back into numpy values (read-only arrays over the
-message's bytes)."""
+message's bytes). Packed with msgpack's default use_bin_type=True (str keys travel as str, the
+markers' bytes keys as bin). The stand-ins and clients of tests/cli/serve/ use this module too
+(tests/cli/serve/msgpacknp.py loads it)."""
+
+import functools
 
 import msgpack
 import numpy as np
@@ -29,9 +33,8 @@ def unpack_array(obj):
     return obj
 
 
-def packb(obj):
-    return msgpack.packb(obj, default=pack_array)
-
-
-def unpackb(data):
-    return msgpack.unpackb(data, object_hook=unpack_array)
+packb = functools.partial(msgpack.packb, default=pack_array)
+unpackb = functools.partial(msgpack.unpackb, object_hook=unpack_array)
+# What openpi's client and server keep per connection.
+Packer = functools.partial(msgpack.Packer, default=pack_array)
+Unpacker = functools.partial(msgpack.Unpacker, object_hook=unpack_array)

@@ -1,38 +1,20 @@
 """msgpack-numpy as openpi's client defines it (Physical-Intelligence/openpi 15a9616,
-packages/openpi-client/src/openpi_client/msgpack_numpy.py), written from it, not copied:
-
-  an array    {b"__ndarray__": True, b"data": its bytes, b"dtype": dtype.str, b"shape": shape}
-  a scalar    {b"__npgeneric__": True, b"data": item(), b"dtype": dtype.str}
-  (object, void and complex dtypes refused), packed with msgpack's default use_bin_type=True (so
-  str keys travel as str, the markers' bytes keys as bin); unpacking turns such maps back
-  (np.ndarray over the message's buffer, read-only).
+packages/openpi-client/src/openpi_client/msgpack_numpy.py): the codec of
+examples/sim/msgpack_numpy.py, written from it, loaded from there so that the project has one
+copy. It gives pack_array, unpack_array, packb, unpackb, Packer and Unpacker.
 """
-import functools
+import importlib.util
+import os
 
-import msgpack
-import numpy as np
+_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "examples", "sim",
+                     "msgpack_numpy.py")
+_SPEC = importlib.util.spec_from_file_location("eq_msgpack_numpy", _PATH)
+_CODEC = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(_CODEC)
 
-
-def pack_array(obj):
-    if isinstance(obj, (np.ndarray, np.generic)) and obj.dtype.kind in ("V", "O", "c"):
-        raise ValueError(f"Unsupported dtype: {obj.dtype}")
-    if isinstance(obj, np.ndarray):
-        return {b"__ndarray__": True, b"data": obj.tobytes(), b"dtype": obj.dtype.str,
-                b"shape": obj.shape}
-    if isinstance(obj, np.generic):
-        return {b"__npgeneric__": True, b"data": obj.item(), b"dtype": obj.dtype.str}
-    return obj
-
-
-def unpack_array(obj):
-    if b"__ndarray__" in obj:
-        return np.ndarray(buffer=obj[b"data"], dtype=np.dtype(obj[b"dtype"]), shape=obj[b"shape"])
-    if b"__npgeneric__" in obj:
-        return np.dtype(obj[b"dtype"]).type(obj[b"data"])
-    return obj
-
-
-Packer = functools.partial(msgpack.Packer, default=pack_array)
-packb = functools.partial(msgpack.packb, default=pack_array)
-Unpacker = functools.partial(msgpack.Unpacker, object_hook=unpack_array)
-unpackb = functools.partial(msgpack.unpackb, object_hook=unpack_array)
+pack_array = _CODEC.pack_array
+unpack_array = _CODEC.unpack_array
+packb = _CODEC.packb
+unpackb = _CODEC.unpackb
+Packer = _CODEC.Packer
+Unpacker = _CODEC.Unpacker
